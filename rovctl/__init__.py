@@ -4,7 +4,12 @@ The public names are re-exported here explicitly; see the API reference.
 """
 
 from ._math import sgn, sig
-from ._validation import SimulationError, TheoremConditionWarning
+from ._validation import (
+    FeedthroughError,
+    PerRunFallbackWarning,
+    SimulationError,
+    TheoremConditionWarning,
+)
 from .audit import AuditResult, bounds_report
 from .batch import BatchResult, simulate_batch
 from .bounds import (
@@ -19,6 +24,7 @@ from .bounds import (
 from .controllers import CONTROLLERS, antsmc1, antsmc2, controller, ntsmc1, ntsmc2
 from .convergence import ConvergenceResult, classify_convergence, measured_settling, reaching_time
 from .differentiators import filtered_derivative, levant_differentiator
+from .feedthrough import declare_feedthrough
 from .loops import output_feedback_loop, tracking_loop
 from .metrics import (
     ChatteringIndex,
@@ -56,6 +62,8 @@ __all__ = [
     "BatchResult",
     "ChatteringIndex",
     "ConvergenceResult",
+    "FeedthroughError",
+    "PerRunFallbackWarning",
     "SimulationError",
     "SweepResult",
     "TheoremConditionWarning",
@@ -67,6 +75,7 @@ __all__ = [
     "classify_convergence",
     "controller",
     "controller_bounds",
+    "declare_feedthrough",
     "default_initial_state",
     "double_integrator_chain",
     "filtered_derivative",

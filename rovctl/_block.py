@@ -8,13 +8,14 @@ import control as ct
 import numpy as np
 
 from ._math import backend_for, unpack
-from ._validation import NONFINITE_ERRORS as _NONFINITE
-from ._validation import overflow
+from ._validation import NONFINITE_ERRORS, nonfinite_error
 
 Kernel = Callable[..., list]
 
 
-def _names(kind: str, given: Sequence[str] | str | None, default: Sequence[str]) -> list[str]:
+def signal_names(
+    kind: str, given: Sequence[str] | str | None, default: Sequence[str]
+) -> list[str]:
     """Signal names: the defaults, or the user's override of the same length."""
     if given is None:
         return list(default)
@@ -23,7 +24,28 @@ def _names(kind: str, given: Sequence[str] | str | None, default: Sequence[str])
         raise ValueError(
             f"{kind} must name {len(default)} signal(s) ({', '.join(default)}), got {names!r}"
         )
+    for n in names:
+        if not isinstance(n, str) or not n:
+            raise TypeError(f"{kind} must be non-empty strings, got {n!r}")
     return names
+
+
+def _same(a: Mapping, b: Mapping) -> bool:
+    """Equality of two parameter dicts whose values may be callables (no array truth tests)."""
+    if a.keys() != b.keys():
+        return False
+    for k, v in a.items():
+        w = b[k]
+        if v is w:
+            continue
+        if callable(v) or callable(w):
+            return False
+        try:
+            if not bool(v == w):
+                return False
+        except (TypeError, ValueError):
+            return False
+    return True
 
 
 class Block(ct.NonlinearIOSystem):
@@ -32,10 +54,15 @@ class Block(ct.NonlinearIOSystem):
     Besides what python-control needs, a block records the equations as backend-generic
     functions ``dynamics(t, x, u, params, m)`` and ``output(t, x, u, params, m)`` (see
     :mod:`rovctl._math`), its default initial state, a parameter validator, and which
-    inputs each output depends on directly (used by :func:`rovctl.simulate` to evaluate
-    a loop's signals in one ordered pass). A block may also give ``step(t, x, u, params,
-    m) -> (dx, y)``, computing both at once; the one-pass and batch evaluations use it
-    where a block's inputs are final at its last evaluation.
+    inputs each output depends on directly (its feedthrough map, used by the loop plan of
+    :mod:`rovctl.plan` to evaluate a loop's signals in one ordered pass; a test checks each
+    map against the equations). A block may also give ``step(t, x, u, params, m) -> (dx,
+    y)``, computing both at once; the one-pass and batch evaluations use it where a block's
+    inputs are final at its last evaluation.
+
+    The validator also runs on python-control's own path: ``input_output_response(loop,
+    ..., params={'k': -1})`` raises the same ``ValueError`` as :func:`rovctl.simulate`
+    (python-control calls each subsystem's ``_update_params`` once per simulation).
 
     ``output=None`` makes the outputs the states (no direct feedthrough).
 
@@ -57,6 +84,8 @@ class Block(ct.NonlinearIOSystem):
         validator: Callable[[Mapping[str, object]], None] | None = None,
         depends: Mapping[str, Sequence[str]] | None = None,
         step: Kernel | None = None,
+        param_aliases: Mapping[str, str] | None = None,
+        design: object | None = None,
     ) -> None:
         if output is None:
             # The outputs are the states (observers, differentiators): no feedthrough.
@@ -73,6 +102,10 @@ class Block(ct.NonlinearIOSystem):
         # outputs and dynamics share intermediate signals (the controllers).
         self.kernel_step = step
         self.validator = validator
+        # Deprecated parameter names still accepted in params dicts: old -> new.
+        self.param_aliases = dict(param_aliases or {})
+        # What the block is, for the analyses that need it (the controllers' design).
+        self.design = design
         nstates = len(states)
         self.initial_state = (
             np.zeros(nstates) if initial_state is None else np.asarray(initial_state, float)
@@ -86,15 +119,21 @@ class Block(ct.NonlinearIOSystem):
                 m = backend_for(x)
                 try:
                     return dynamics(t, unpack(x, m), unpack(u, m), params, m)
-                except _NONFINITE:
-                    raise overflow(t, x) from None
+                except NONFINITE_ERRORS as exc:
+                    err = nonfinite_error(exc, t, x, u)
+                    if err is None:
+                        raise
+                    raise err from None
 
             def outfcn(t, x, u, params):
                 m = backend_for(x)
                 try:
                     return output(t, unpack(x, m), unpack(u, m), params, m)
-                except _NONFINITE:
-                    raise overflow(t, x) from None
+                except NONFINITE_ERRORS as exc:
+                    err = nonfinite_error(exc, t, x, u)
+                    if err is None:
+                        raise
+                    raise err from None
 
         else:
             updfcn = None
@@ -103,8 +142,11 @@ class Block(ct.NonlinearIOSystem):
                 m = backend_for(u)
                 try:
                     return output(t, (), unpack(u, m), params, m)
-                except _NONFINITE:
-                    raise overflow(t, u) from None
+                except NONFINITE_ERRORS as exc:
+                    err = nonfinite_error(exc, t, [], u)
+                    if err is None:
+                        raise
+                    raise err from None
 
         super().__init__(
             updfcn,
@@ -115,15 +157,40 @@ class Block(ct.NonlinearIOSystem):
             states=list(states) if nstates else None,
             name=name,
         )
+        self._checked = dict(self.params)
 
     def validate(self, params: Mapping[str, object] | None = None) -> None:
         """Check this block's parameters (its own, updated by ``params``).
 
-        Raises ``ValueError`` for impossible values and warns with
-        :class:`rovctl.TheoremConditionWarning` where a theorem's hypothesis fails.
+        Parameters
+        ----------
+        params : mapping, optional
+            Values overriding the block's own; keys that are not parameters of the block
+            are ignored (python-control hands every block the whole dict).
+
+        Raises
+        ------
+        TypeError
+            For a value that is not a number where the block needs one.
+        ValueError
+            For impossible values.
+
+        Warns
+        -----
+        TheoremConditionWarning
+            Where a theorem's hypothesis fails.
         """
         if self.validator is not None:
             merged = dict(self.params)
             if params:
                 merged.update({k: v for k, v in params.items() if k in self.params})
             self.validator(merged)
+
+    def _update_params(self, params, *args, **kwargs):
+        # python-control calls this once per simulation (and per dynamics()/output() call)
+        # with the merged parameters; validate what differs from what was last checked.
+        super()._update_params(params, *args, **kwargs)
+        own = {k: self._current_params[k] for k in self.params if k in self._current_params}
+        if not _same(own, self._checked):
+            self.validate(own)
+            self._checked = own

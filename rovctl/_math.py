@@ -46,9 +46,55 @@ def unpack(x: np.ndarray, m: SimpleNamespace):
     return x.tolist() if m is SCALAR else list(x)
 
 
-def _sig(v, a, m):
-    # Definition 3.1: sig^a(v) = |v|^a sgn(v), the odd extension of v^a.
+def sigpow(v, a, m):
+    """Return ``sig^a(v) = |v|^a sgn(v)`` (Definition 3.1) with backend ``m``.
+
+    The one definition of the odd power used by every equation; :func:`sig` is its
+    public, array form.
+    """
     return abs(v) ** a * m.sign(v)
+
+
+class MemoArray:
+    """The array backend :data:`ARRAY`, remembering ``sin``/``cos`` results.
+
+    Within one right-hand-side evaluation of a batch, several blocks take ``sin`` of the
+    same signal object (the plant, the disturbance and the controller all read the pitch
+    angle); the result is computed once. The values are those of ``ARRAY.sin`` /
+    ``ARRAY.cos`` bit for bit: only repeated calls on the identical object are served
+    from the memo, which holds a reference to that object so its ``id`` cannot be reused,
+    and is cleared before every evaluation.
+    """
+
+    name = "array"
+    sign = staticmethod(np.sign)
+
+    def __init__(self) -> None:
+        self._sin: dict = {}
+        self._cos: dict = {}
+
+    def clear(self) -> None:
+        """Forget every remembered result (call before each evaluation)."""
+        self._sin.clear()
+        self._cos.clear()
+
+    def sin(self, x):
+        """Return ``np.sin(x)``, computed once per signal object."""
+        hit = self._sin.get(id(x))
+        if hit is not None and hit[0] is x:
+            return hit[1]
+        r = np.sin(x)
+        self._sin[id(x)] = (x, r)
+        return r
+
+    def cos(self, x):
+        """Return ``np.cos(x)``, computed once per signal object."""
+        hit = self._cos.get(id(x))
+        if hit is not None and hit[0] is x:
+            return hit[1]
+        r = np.cos(x)
+        self._cos[id(x)] = (x, r)
+        return r
 
 
 def sgn(x):
@@ -97,4 +143,4 @@ def sig(x, a: float):
     >>> rovctl.sig([-4.0, 0.0, 9.0], 0.5)
     array([-2.,  0.,  3.])
     """
-    return _sig(np.asarray(x, dtype=float), a, ARRAY)
+    return sigpow(np.asarray(x, dtype=float), a, ARRAY)

@@ -1,26 +1,39 @@
-"""Parameter checks shared by every factory: clear errors, theorem-condition warnings."""
+"""Checks shared by every factory and entry point: clear errors, theorem-condition warnings.
+
+The rules, used everywhere:
+
+* a value that is not a real number (a string, ``None``, a bool, a complex number) is a
+  :class:`TypeError` naming the argument;
+* a real number outside the allowed range (non-finite, negative where it must be
+  positive, ...) is a :class:`ValueError` naming the argument and the range;
+* a value that is allowed but outside a theorem's hypotheses warns with
+  :class:`TheoremConditionWarning`;
+* a simulated state that becomes non-finite is a :class:`SimulationError` naming the time
+  and the state; any other exception raised inside a user's function propagates as itself.
+"""
 
 from __future__ import annotations
 
 import math
+import numbers
 import warnings
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
+
+import numpy as np
 
 
 class SimulationError(RuntimeError):
     """A simulated state or signal became non-finite; the message names the time."""
 
 
-# Python-float arithmetic raises instead of returning inf/nan: OverflowError for ``**``
-# overflow, ValueError ("math domain error") for math.sin(inf). Both mean the state left
-# the finite range.
-NONFINITE_ERRORS = (OverflowError, ValueError)
+class FeedthroughError(RuntimeError):
+    """A system's output changed with an input that its feedthrough map says it does not read.
 
-
-def overflow(t, x) -> SimulationError:
-    """Return the error for a non-finite evaluation of a block at time ``t``."""
-    vals = ", ".join(f"{float(v):.10g}" for v in list(x))
-    return SimulationError(f"non-finite state at t = {float(t):.6g} s (overflow): x = [{vals}]")
+    rovctl evaluates a loop's signals in one ordered pass, using which inputs each output
+    reads directly (declared by rovctl's blocks, probed for other systems). If a probed
+    map misses a dependence, the evaluation would use a stale signal; rovctl checks this
+    along the run and raises this error instead, naming the system, output and time.
+    """
 
 
 class TheoremConditionWarning(UserWarning):
@@ -33,12 +46,69 @@ class TheoremConditionWarning(UserWarning):
     """
 
 
-def finite(name: str, value) -> float:
-    """Return ``value`` as a float, or raise ``ValueError`` if it is not a finite real."""
+class PerRunFallbackWarning(RuntimeWarning):
+    """A system's functions do not broadcast over a batch axis; it is evaluated run by run.
+
+    :func:`rovctl.simulate_batch` evaluates every system of a loop for all runs at once,
+    with states of shape ``(nstates, n_runs)``. A user's system written with ``math``
+    functions or Python ``if`` on values cannot; it is then called once per run, which
+    gives the same numbers, more slowly.
+    """
+
+
+# Python-float arithmetic raises instead of returning inf/nan: OverflowError for ``**``
+# overflow, ValueError ("math domain error") for math.sin(inf). Both mean the state left
+# the finite range -- but a ValueError with finite arguments is a bug, and propagates.
+NONFINITE_ERRORS = (OverflowError, ValueError)
+
+
+def all_finite(*vectors) -> bool:
+    """Return True when every entry of every vector (lists or arrays of numbers) is finite."""
+    for v in vectors:
+        if not np.all(np.isfinite(np.asarray(v, dtype=float))):
+            return False
+    return True
+
+
+def nonfinite_error(exc: BaseException, t, x, u) -> SimulationError | None:
+    """Return the :class:`SimulationError` for ``exc`` raised at ``(t, x, u)``, or None.
+
+    ``exc`` is a :data:`NONFINITE_ERRORS` instance from an evaluation of a block's
+    equations. It means a non-finite state when it is an overflow, or when the state or
+    input handed to the equations is itself non-finite; otherwise (a ``ValueError`` at a
+    finite point) it is an ordinary error and None is returned, so the caller re-raises it.
+    """
     try:
-        v = float(value)
+        finite = all_finite(x, u)
     except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a finite real number, got {value!r}") from None
+        finite = False
+    if isinstance(exc, OverflowError) or not finite:
+        return overflow(t, x)
+    return None
+
+
+def overflow(t, x) -> SimulationError:
+    """Return the error for a non-finite evaluation of a block at time ``t``."""
+    vals = ", ".join(f"{float(v):.10g}" for v in np.ravel(np.asarray(x, dtype=float)))
+    return SimulationError(f"non-finite state at t = {float(t):.6g} s (overflow): x = [{vals}]")
+
+
+def number(name: str, value) -> float:
+    """Return ``value`` as a float; ``TypeError`` naming ``name`` if it is not a real number.
+
+    Real numbers are Python and NumPy integers and floats (and 0-d numeric arrays);
+    strings, ``None``, bools and complex numbers are not.
+    """
+    if isinstance(value, np.ndarray) and value.ndim == 0 and value.dtype.kind in "iuf":
+        value = value.item()
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
+        raise TypeError(f"{name} must be a real number, got {type(value).__name__} {value!r}")
+    return float(value)
+
+
+def finite(name: str, value) -> float:
+    """Return ``value`` as a float; ``TypeError`` if not a number, ``ValueError`` if not finite."""
+    v = number(name, value)
     if not math.isfinite(v):
         raise ValueError(f"{name} must be a finite real number, got {value!r}")
     return v
@@ -69,6 +139,42 @@ def open_interval(name: str, value, lo: float, hi: float) -> float:
     return v
 
 
+def integer(name: str, value, *, minimum: int | None = None) -> int:
+    """Return ``value`` as an int: ``TypeError`` unless an integer, ``ValueError`` if too small."""
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Integral):
+        raise TypeError(f"{name} must be an integer, got {type(value).__name__} {value!r}")
+    v = int(value)
+    if minimum is not None and v < minimum:
+        raise ValueError(f"{name} must be an integer >= {minimum}, got {value!r}")
+    return v
+
+
+def number_array(name: str, value, *, ndim: int | None = None) -> np.ndarray:
+    """Return ``value`` as a float array; ``TypeError`` unless every entry is a real number.
+
+    Empty arrays and non-finite entries are ``ValueError``; with ``ndim`` the array must
+    have that many dimensions (a 0-d value is returned as shape ``()``).
+    """
+    arr = np.asarray(value)
+    if arr.dtype == object:
+        for v in arr.reshape(-1):
+            number(f"{name} entries", v)
+        arr = arr.astype(float)
+    if arr.dtype.kind not in "iuf":
+        raise TypeError(
+            f"{name} must hold real numbers, got an array of {arr.dtype} ({value!r:.60})"
+        )
+    arr = arr.astype(float)
+    if arr.size == 0:
+        raise ValueError(f"{name} is empty; give at least one value")
+    if ndim is not None and arr.ndim != ndim:
+        raise ValueError(f"{name} must be {ndim}-dimensional, got shape {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        bad = np.flatnonzero(~np.isfinite(arr.reshape(-1)))[0]
+        raise ValueError(f"{name} must be finite, got {arr.reshape(-1)[bad]!r} at entry {bad}")
+    return arr
+
+
 def theorem(condition: bool, message: str, stacklevel: int = 3) -> None:
     """Warn with :class:`TheoremConditionWarning` when ``condition`` is false."""
     if not condition:
@@ -80,3 +186,10 @@ def known_keys(name: str, params: Mapping, allowed) -> None:
     unknown = sorted(set(params) - set(allowed))
     if unknown:
         raise ValueError(f"{name}: unknown parameter(s) {unknown}; allowed: {sorted(allowed)}")
+
+
+def one_of(name: str, value, allowed: Sequence[str]) -> str:
+    """Return ``value`` if it is one of ``allowed`` (strings); ``ValueError`` otherwise."""
+    if not isinstance(value, str) or value not in allowed:
+        raise ValueError(f"{name} must be one of {list(allowed)}, got {value!r}")
+    return value

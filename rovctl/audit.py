@@ -47,7 +47,7 @@ from functools import cache
 import numpy as np
 
 from ._block import Block
-from ._math import ARRAY, _sig
+from ._math import ARRAY, sigpow
 from ._validation import TheoremConditionWarning
 from .bounds import (
     _coef_4_28,
@@ -127,7 +127,7 @@ def sig_half_system(k: float = 1.0, *, name: str = "sig_half") -> Block:
     V.positive("k", k)
 
     def dynamics(t, x, u, p, m):
-        return [-p["k"] * _sig(x[0], 0.5, m)]
+        return [-p["k"] * sigpow(x[0], 0.5, m)]
 
     def output(t, x, u, p, m):
         return [x[0]]
@@ -195,7 +195,7 @@ def super_twisting_error_system(
 
     def dynamics(t, x, u, p, m):
         rho = p["f_plus"] * m.sin(p["omega"] * t + p["phase"])
-        return [-p["k1"] * _sig(x[0], 0.5, m) + x[1], -p["k2"] * m.sign(x[0]) + rho]
+        return [-p["k1"] * sigpow(x[0], 0.5, m) + x[1], -p["k2"] * m.sign(x[0]) + rho]
 
     def output(t, x, u, p, m):
         return [x[0], x[1]]

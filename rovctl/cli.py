@@ -74,7 +74,7 @@ def _format_table_5_1(results: dict) -> str:
         ch = r["chattering"]
         lines.append(
             f"{d:<10}{ch['total_variation_rate']:>12.2f}{ch['hf_power_fraction']:>18.2e}"
-            f"{ch['switches_per_second']:>14.1f}"
+            f"{ch['reversals_per_second']:>14.1f}"
         )
     return "\n".join(lines)
 
@@ -126,7 +126,7 @@ def _format_output_feedback(results: dict) -> str:
             lines.append(
                 f"{design:<9}{loop:<18}"
                 + "".join(f"{r[c]:>11.4f}" for c in cols)
-                + f"{ch['total_variation_rate']:>11.2f}{ch['switches_per_second']:>9.1f}"
+                + f"{ch['total_variation_rate']:>11.2f}{ch['reversals_per_second']:>9.1f}"
             )
     lines.append("")
     lines.append(

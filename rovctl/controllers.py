@@ -23,8 +23,8 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 from . import _validation as V
-from ._block import Block, _names
-from ._math import _sig
+from ._block import Block, signal_names
+from ._math import sigpow
 
 __all__ = ["CONTROLLERS", "antsmc1", "antsmc2", "controller", "ntsmc1", "ntsmc2"]
 
@@ -39,7 +39,7 @@ def tracking_errors(theta, q, theta_d, q_d):
 
 def surface_terms(e1, e2, alpha1, alpha2, alpha3, alpha4, m):
     """Return the terminal terms ``alpha1 sig^alpha2(e1) + alpha3 sig^alpha4(e2)`` (3.6, 3.16)."""
-    return alpha1 * _sig(e1, alpha2, m) + alpha3 * _sig(e2, alpha4, m)
+    return alpha1 * sigpow(e1, alpha2, m) + alpha3 * sigpow(e2, alpha4, m)
 
 
 def equivalent_control(e2, terms, theta, q, qdot_d, a1_hat, a2_hat, m):
@@ -66,7 +66,7 @@ def derivative_surface(e2, e2dot, terms):
 
 def fixed_gain_law(s, k, beta, eta, m):
     """Return the reaching law of eqs. 3.7 / 3.17: ``-k sig^beta(s) - eta sgn(s)``."""
-    return -k * _sig(s, beta, m) - eta * m.sign(s)
+    return -k * sigpow(s, beta, m) - eta * m.sign(s)
 
 
 def adaptive_law(s, h_hat, p_abs, m):
@@ -242,11 +242,11 @@ def controller(
     validate(params)
 
     base = _BASE_INPUTS if integral else [*_BASE_INPUTS, "qdot"]
-    inputs = _names("inputs", inputs, base)
+    inputs = signal_names("inputs", inputs, base)
     out_default = ["u", "s", "u_r", "e1", "e2"] + (["h_hat"] if d.adaptive else [])
-    outputs = _names("outputs", outputs, out_default)
+    outputs = signal_names("outputs", outputs, out_default)
     st_default = (["z1", "z2"] if integral else ["u_r"]) + (["h_hat"] if d.adaptive else [])
-    states = _names("states", states, st_default)
+    states = signal_names("states", states, st_default)
     x0 = [0.0] * (len(st_default) - 1) + [float(h_hat0)] if d.adaptive else None
     eta_key = "eta1" if integral else "eta2"
     p_abs = p_abs_position if integral else p_abs_rate
@@ -275,7 +275,10 @@ def controller(
         # Dynamics and outputs from one evaluation of the shared signals.
         e1, e2, s, u_eq, law, pa = signals(x, u, p, m)
         if integral:
-            dx = [p["alpha1"] * _sig(e1, p["alpha2"], m), p["alpha3"] * _sig(e2, p["alpha4"], m)]
+            dx = [
+                p["alpha1"] * sigpow(e1, p["alpha2"], m),
+                p["alpha3"] * sigpow(e2, p["alpha4"], m),
+            ]
             u_r = law
         else:
             dx = [law]

@@ -12,8 +12,8 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 from . import _validation as V
-from ._block import Block, _names
-from ._math import _sig
+from ._block import Block, signal_names
+from ._math import sigpow
 
 __all__ = ["LEVANT_LAMBDAS", "filtered_derivative", "levant_differentiator"]
 
@@ -74,9 +74,9 @@ def filtered_derivative(
     array([2.])
     """
     V.positive("tau", tau)
-    inputs = _names("inputs", inputs, ["q"])
-    outputs = _names("outputs", outputs, ["qdot_f"])
-    states = _names("states", states, ["w"])
+    inputs = signal_names("inputs", inputs, ["q"])
+    outputs = signal_names("outputs", outputs, ["qdot_f"])
+    states = signal_names("states", states, ["w"])
 
     def _validate(p):
         V.positive("tau", p["tau"])
@@ -119,7 +119,7 @@ def levant_rates(z, f, L, lambdas, m) -> list:
     prev = f
     for i in range(k):
         j = k - i
-        vi = -lambdas[j] * L ** (1.0 / (j + 1)) * _sig(z[i] - prev, j / (j + 1), m) + z[i + 1]
+        vi = -lambdas[j] * L ** (1.0 / (j + 1)) * sigpow(z[i] - prev, j / (j + 1), m) + z[i + 1]
         rates.append(vi)
         prev = vi
     rates.append(-lambdas[0] * L * m.sign(z[k] - prev))
@@ -219,9 +219,9 @@ def levant_differentiator(
 
     _validate(params)
     default = [f"z{i}" for i in range(order + 1)]
-    inputs = _names("inputs", inputs, ["q"])
-    outputs = _names("outputs", outputs, default)
-    states = _names("states", states, default)
+    inputs = signal_names("inputs", inputs, ["q"])
+    outputs = signal_names("outputs", outputs, default)
+    states = signal_names("states", states, default)
     if x0 is None:
         x0 = [0.0] * (order + 1)
     x0 = list(x0)

@@ -8,20 +8,28 @@ row into numbers.
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import asdict, dataclass
 
 import control as ct
 import numpy as np
 
 __all__ = [
+    "DEFAULT_CUTOFF_HZ",
     "ChatteringIndex",
     "chattering_index",
     "iae",
+    "is_reversal",
     "ise",
     "isv",
     "itae",
+    "outside_band",
     "performance",
+    "settle_from_last_outside",
     "settling_time",
+    "trapezoid_weight",
+    "trapezoid_weights",
+    "variation",
 ]
 
 
@@ -32,44 +40,111 @@ DEFAULT_CUTOFF_HZ = 10.0
 # --- rules shared with the streaming recorder of rovctl.batch (each written once) --------
 
 
-def _trapezoid_weights(t) -> np.ndarray:
-    """Weights ``w`` on the grid ``t`` with ``sum_k w_k f_k == np.trapezoid(f, t)``."""
+def trapezoid_weight(d_prev, d_next):
+    """Return the trapezoidal weight of a sample: half the steps before and after it.
+
+    ``d_prev`` (``d_next``) is the step before (after) the sample, s; 0 at the ends of
+    the record. The weights sum the trapezoidal rule: ``sum_k w_k f_k == trapz(f, t)``.
+
+    Parameters
+    ----------
+    d_prev, d_next : float or numpy.ndarray
+        Steps, s.
+
+    Returns
+    -------
+    float or numpy.ndarray
+        ``(d_prev + d_next) / 2``, s.
+    """
+    return (d_prev + d_next) / 2.0
+
+
+def trapezoid_weights(t) -> np.ndarray:
+    """Return the weights ``w`` on the grid ``t`` with ``sum_k w_k f_k == trapz(f, t)``.
+
+    Parameters
+    ----------
+    t : array_like, shape (n,)
+        Strictly increasing times, s; n >= 2.
+
+    Returns
+    -------
+    numpy.ndarray, shape (n,)
+        :func:`trapezoid_weight` of every sample, s.
+
+    Examples
+    --------
+    >>> from rovctl.metrics import trapezoid_weights
+    >>> trapezoid_weights([0.0, 1.0, 3.0]).tolist()
+    [0.5, 1.5, 1.0]
+    """
     d = np.diff(np.asarray(t, dtype=float))
-    w = np.empty(d.size + 1)
-    w[0] = d[0] / 2.0
-    w[-1] = d[-1] / 2.0
-    w[1:-1] = (d[:-1] + d[1:]) / 2.0
-    return w
+    return trapezoid_weight(np.concatenate(([0.0], d)), np.concatenate((d, [0.0])))
 
 
 def _trapezoid(f, t):
     """Trapezoidal integral of ``f`` (shape (..., n)) on ``t`` via the shared weights."""
-    return f @ _trapezoid_weights(t)
+    return f @ trapezoid_weights(t)
 
 
-def _outside(x, tol: float):
-    """Mark the samples outside the settling band ``|x| <= tol`` (True there)."""
+def outside_band(x, tol: float):
+    """Mark the samples outside the settling band ``|x| <= tol`` (True there).
+
+    Parameters
+    ----------
+    x : float or numpy.ndarray
+        Signal values.
+    tol : float
+        Half-width of the band, in the signal's unit.
+
+    Returns
+    -------
+    bool or numpy.ndarray of bool
+        ``|x| > tol``.
+    """
     return np.abs(x) > tol
 
 
-def _settle_from_last_outside(t, last):
-    """Settling time from the index of the last sample outside the band (-1 if none).
+def settle_from_last_outside(times, last):
+    """Return the settling time from the index of the last sample outside the band.
 
-    The run settles at the sample after it; ``inf`` if that is past the last sample.
+    The signal settles at the sample after the last one outside (``last = -1``: never
+    outside, settled from the first sample); ``inf`` if that is past the record.
+
+    Parameters
+    ----------
+    times : array_like or rovctl.solvers.FixedGrid
+        Grid times: an array, or a lazy grid (for a record too long to hold).
+    last : int or numpy.ndarray of int
+        Index of the last sample outside the band, per run; -1 if none.
+
+    Returns
+    -------
+    float or numpy.ndarray
+        Settling time, s.
     """
-    t = np.asarray(t, dtype=float)
-    n = t.size
     idx = np.asarray(last) + 1
-    return np.where(idx >= n, np.inf, t[np.minimum(idx, n - 1)])
+    if hasattr(times, "n_points"):
+        n = times.n_points
+        at = times.times
+    else:
+        arr = np.asarray(times, dtype=float)
+        n = arr.size
+
+        def at(i):
+            return arr[i]
+
+    inside = np.minimum(idx, n - 1)
+    return np.where(idx >= n, np.inf, at(inside))
 
 
-def _variation(du):
-    """Total-variation contribution ``|u_{k+1} - u_k|`` of the increments ``du``."""
+def variation(du):
+    """Return the total-variation contribution ``|u_{k+1} - u_k|`` of increments ``du``."""
     return np.abs(du)
 
 
-def _is_reversal(sign, last_sign):
-    """Mark a reversal: the increment's sign opposes the last non-zero increment's sign."""
+def is_reversal(sign, last_sign):
+    """Mark a reversal: an increment whose sign opposes the last non-zero increment's sign."""
     return sign * last_sign < 0.0
 
 
@@ -221,11 +296,11 @@ def settling_time(t, x, tol: float):
     t, x = _pair(t, x, "x")
     if not (np.isfinite(tol) and tol > 0):
         raise ValueError(f"tol must be a finite number > 0, got {tol!r}")
-    outside = _outside(x, tol)
+    outside = outside_band(x, tol)
     n = t.size
     # index of the last sample outside the band (-1 if none)
     last = np.where(outside.any(axis=-1), n - 1 - np.argmax(outside[..., ::-1], axis=-1), -1)
-    res = _settle_from_last_outside(t, last)
+    res = settle_from_last_outside(t, last)
     return res if res.ndim else float(res)
 
 
@@ -243,15 +318,26 @@ class ChatteringIndex:
         Share of the signal's power (mean removed) above `cutoff_hz`, in [0, 1].
     cutoff_hz : float
         Frequency separating "slow" from "high-frequency", Hz.
-    switches_per_second : float
+    reversals_per_second : float
         Sign changes of the increment :math:`u_{k+1} - u_k` per second: direction
-        reversals, which a chattering signal has at up to the sample rate.
+        reversals, which a chattering signal has at up to the sample rate. (Formerly
+        ``switches_per_second``, a deprecated alias.)
     """
 
     total_variation_rate: float
     hf_power_fraction: float
     cutoff_hz: float
-    switches_per_second: float
+    reversals_per_second: float
+
+    @property
+    def switches_per_second(self) -> float:
+        """Deprecated alias of :attr:`reversals_per_second`."""
+        warnings.warn(
+            "ChatteringIndex.switches_per_second is deprecated; use reversals_per_second",
+            DeprecationWarning,
+            stacklevel=2,
+        )
+        return self.reversals_per_second
 
     def as_dict(self) -> dict:
         """Return the fields as a plain dict (for JSON)."""
@@ -295,9 +381,9 @@ def chattering_index(t, u, cutoff_hz: float = DEFAULT_CUTOFF_HZ) -> ChatteringIn
         raise ValueError(f"cutoff_hz must lie in (0, {nyquist:g}) Hz, got {cutoff_hz!r}")
     span = t[-1] - t[0]
     du = np.diff(u)
-    tv = float(np.sum(_variation(du)) / span)
+    tv = float(np.sum(variation(du)) / span)
     sgn = np.sign(du[du != 0.0])  # zero increments keep the last direction
-    reversals = float(np.count_nonzero(_is_reversal(sgn[1:], sgn[:-1])) / span)
+    reversals = float(np.count_nonzero(is_reversal(sgn[1:], sgn[:-1])) / span)
     spec = np.abs(np.fft.rfft(u - u.mean())) ** 2
     freqs = np.fft.rfftfreq(u.size, dt[0])
     total = spec.sum()

@@ -28,7 +28,7 @@ import control as ct
 import numpy as np
 
 from . import _validation as V
-from ._block import Block, _names
+from ._block import Block, signal_names
 from ._validation import SimulationError, TheoremConditionWarning
 from .controllers import CONTROLLERS, controller
 from .loops import _connect_by_name, output_feedback_loop
@@ -149,8 +149,8 @@ def observer_test_input(
     array([299.])
     """
     bb = V.nonzero("b", b)
-    inputs = _names("inputs", inputs, ["theta", "q"])
-    outputs = _names("outputs", outputs, ["u"])
+    inputs = signal_names("inputs", inputs, ["theta", "q"])
+    outputs = signal_names("outputs", outputs, ["u"])
 
     def output(t, x, u, p, m):
         return [(-0.1 * u[0] - 10.0 * u[1] - 1000.0 * m.sin(10.0 * t)) / bb]

@@ -20,8 +20,8 @@ import math
 from collections.abc import Callable, Mapping, Sequence
 
 from . import _validation as V
-from ._block import Block, _names
-from ._math import SCALAR, _sig
+from ._block import Block, signal_names
+from ._math import SCALAR, sigpow
 from .plants import ModelF, ModelG, check_chain_model
 
 __all__ = [
@@ -74,9 +74,9 @@ def thesis_xhat_rate(vhat_i, e_i, h, eta1, eta2, eta3, alpha, beta, m):
     return (
         vhat_i
         - h * m.sign(e_i)
-        - eta1 * _sig(e_i, 1.0, m)
-        - eta2 * _sig(e_i, alpha, m)
-        - eta3 * _sig(e_i, beta, m)
+        - eta1 * sigpow(e_i, 1.0, m)
+        - eta2 * sigpow(e_i, alpha, m)
+        - eta3 * sigpow(e_i, beta, m)
     )
 
 
@@ -99,7 +99,7 @@ def super_twisting_xhat_rate(vhat_i, e_i, alpha1, m):
 
     (Davila, Fridman & Levant 2005, observer (3); their :math:`\lambda` is ``alpha1``.)
     """
-    return vhat_i + alpha1 * _sig(e_i, 0.5, m)
+    return vhat_i + alpha1 * sigpow(e_i, 0.5, m)
 
 
 def super_twisting_vhat_rate(f_i, g_i, u_i, e_i, alpha2, m):
@@ -220,7 +220,7 @@ def _scalar_or_callable(name: str, value, *, strict: bool, probe) -> None:
         V.positive(name, value, strict=strict)
 
 
-def _default_names(n: int, one: list[str], many: list[str]) -> list[str]:
+def _defaultsignal_names(n: int, one: list[str], many: list[str]) -> list[str]:
     if n == 1:
         return one
     return [name for pattern in many for name in _indexed(pattern, n)]
@@ -245,10 +245,12 @@ _THESIS_KEYS = (
 
 def _observer_signals(n, inputs, outputs, states, xhat0, vhat0):
     """Signal names (defaults or overrides) and initial estimates shared by the observers."""
-    inputs = _names("inputs", inputs, _default_names(n, ["theta", "u"], ["x[{i}]", "u[{i}]"]))
-    default_out = _default_names(n, ["theta_hat", "q_hat"], ["xhat[{i}]", "vhat[{i}]"])
-    outputs = _names("outputs", outputs, default_out)
-    states = _names("states", states, outputs)
+    inputs = signal_names(
+        "inputs", inputs, _defaultsignal_names(n, ["theta", "u"], ["x[{i}]", "u[{i}]"])
+    )
+    default_out = _defaultsignal_names(n, ["theta_hat", "q_hat"], ["xhat[{i}]", "vhat[{i}]"])
+    outputs = signal_names("outputs", outputs, default_out)
+    states = signal_names("states", states, outputs)
     return inputs, outputs, states, _initial("xhat0", xhat0, n) + _initial("vhat0", vhat0, n)
 
 

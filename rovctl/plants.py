@@ -6,7 +6,7 @@ import math
 from collections.abc import Callable, Sequence
 
 from . import _validation as V
-from ._block import Block, _names
+from ._block import Block, signal_names
 from ._math import SCALAR
 
 ModelF = Callable[..., Sequence]
@@ -90,9 +90,9 @@ def rov_pitch_plant(
     >>> plant.dynamics(0.0, [np.pi / 2, 1.0], [0.5, 0.0])  # [q, a1 q + a2 + b u]
     array([1. , 4.6])
     """
-    inputs = _names("inputs", inputs, ["u", "d"])
-    outputs = _names("outputs", outputs, ["theta", "q", "qdot"])
-    states = _names("states", states, ["theta", "q"])
+    inputs = signal_names("inputs", inputs, ["u", "d"])
+    outputs = signal_names("outputs", outputs, ["theta", "q", "qdot"])
+    states = signal_names("states", states, ["theta", "q"])
     params = {"a1": a1, "a2": a2, "b": b}
     _validate_plant(params)
     if len(x0) != 2:
@@ -295,13 +295,13 @@ def double_integrator_chain(
     [0.0, 0.0, -0.5, 1.0]
     """
     n = check_chain_model(f, g, n)
-    inputs = _names("inputs", inputs, _indexed("u[{i}]", n) + _indexed("d[{i}]", n))
-    outputs = _names(
+    inputs = signal_names("inputs", inputs, _indexed("u[{i}]", n) + _indexed("d[{i}]", n))
+    outputs = signal_names(
         "outputs",
         outputs,
         _indexed("x[{i}]", n) + _indexed("v[{i}]", n) + _indexed("vdot[{i}]", n),
     )
-    states = _names("states", states, _indexed("x[{i}]", n) + _indexed("v[{i}]", n))
+    states = signal_names("states", states, _indexed("x[{i}]", n) + _indexed("v[{i}]", n))
     if x0 is None:
         x0 = [0.0] * (2 * n)
     x0 = list(x0)

@@ -5,7 +5,7 @@ from __future__ import annotations
 from collections.abc import Callable, Sequence
 
 from . import _validation as V
-from ._block import Block, _names
+from ._block import Block, signal_names
 
 __all__ = [
     "observer_test_disturbance",
@@ -73,7 +73,7 @@ def reference(
     h = V.positive("fd_step", fd_step)
     q_d = q_d if q_d is not None else _central_derivative(theta_d, h)
     qdot_d = qdot_d if qdot_d is not None else _central_derivative(q_d, h)
-    outputs = _names("outputs", outputs, ["theta_d", "q_d", "qdot_d"])
+    outputs = signal_names("outputs", outputs, ["theta_d", "q_d", "qdot_d"])
 
     def output(t, x, u, p, m):
         return [theta_d(t), q_d(t), qdot_d(t)]
@@ -163,8 +163,8 @@ def state_disturbance(
     >>> rovctl.state_disturbance().output(0.0, [], [0.0, np.pi / 2])
     array([0.2])
     """
-    inputs = _names("inputs", inputs, ["theta", "q"])
-    outputs = _names("outputs", outputs, ["d"])
+    inputs = signal_names("inputs", inputs, ["theta", "q"])
+    outputs = signal_names("outputs", outputs, ["d"])
     params = {"c1": c1, "c2": c2}
 
     def _validate(p):
@@ -218,7 +218,7 @@ def time_disturbance(
     """
     if not callable(fun):
         raise ValueError(f"fun must be callable fun(t), got {fun!r}")
-    outputs = _names("outputs", outputs, ["d"])
+    outputs = signal_names("outputs", outputs, ["d"])
 
     def output(t, x, u, p, m):
         return [fun(t)]

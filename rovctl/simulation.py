@@ -2,22 +2,19 @@
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+import copy
+from collections.abc import Callable, Mapping
 
 import control as ct
 import numpy as np
 
-from . import _validation as V
-from ._block import Block
-from ._fused import fuse
 from ._validation import SimulationError
-from .solvers import fixed_grid, get_solver
+from .inputs import ExternalInputs
+from .plan import LoopPlan, loop_plan
+from .settings import check_horizon, check_memory
+from .solvers import NONFINITE_MESSAGE, FixedGrid, FixedStepSolver, get_solver
 
 __all__ = ["default_initial_state", "simulate"]
-
-
-def _blocks(system):
-    return list(system.syslist) if isinstance(system, ct.InterconnectedSystem) else [system]
 
 
 def default_initial_state(system: ct.InputOutputSystem) -> np.ndarray:
@@ -37,47 +34,95 @@ def default_initial_state(system: ct.InputOutputSystem) -> np.ndarray:
     numpy.ndarray, shape (nstates,)
         Default initial state, in the units of each state.
     """
-    if isinstance(system, Block):
-        return system.initial_state.copy()
+    return loop_plan(system).x0_default.copy()
+
+
+def _one_pass_system(plan: LoopPlan, blk_params: list[dict], ext: ExternalInputs):
+    """Return a NonlinearIOSystem evaluating ``plan`` in one ordered pass per call.
+
+    Parameter values are frozen into it (python-control's ``params`` are not used). The
+    external inputs come from python-control's ``U`` (interpolated by it) unless one of
+    them is a callable, which is then evaluated at the exact stage times.
+    """
+    rhs, out = plan.scalar_evaluator(blk_params)
+    outputs = plan.outputs
+    if all(len(t) == 1 and t[0][0] == 1.0 and t[0][1] == "y" for t in outputs):
+        sel = [t[0][2] for t in outputs]
+
+        def select(Y, E):
+            return [Y[j] for j in sel]
+
+    else:
+        getters = [plan.getter(name) for name in plan.output_labels]
+
+        def select(Y, E):
+            return [g(Y, E) for g in getters]
+
+    at = ext.at if ext.callable else None
+
+    def updfcn(t, x, u, _):
+        return rhs(t, x.tolist(), at(t) if at else u.tolist())
+
+    def outfcn(t, x, u, _):
+        E = at(t) if at else u.tolist()
+        return select(out(t, x.tolist(), E), E)
+
+    return ct.nlsys(
+        updfcn,
+        outfcn,
+        inputs=plan.input_labels,
+        outputs=plan.output_labels,
+        states=plan.state_labels,
+        name=plan.system.name,
+    )
+
+
+def _python_control_system(plan: LoopPlan, blk_params: list[dict], ext: ExternalInputs):
+    """Return the system itself, with the resolved parameters as its blocks' defaults.
+
+    python-control's own evaluation (its repeated passes over the interconnection) runs
+    unchanged; only the parameter values differ: every block gets exactly the dict
+    :meth:`LoopPlan.resolve_params` gave it (so ``'block.name'`` keys work too).
+    """
+    system = plan.system
     if isinstance(system, ct.InterconnectedSystem):
-        parts = [default_initial_state(s) for s in system.syslist]
-        return np.concatenate(parts) if parts else np.zeros(0)
-    return np.zeros(system.nstates)
+        run = copy.copy(system)
+        run.syslist = []
+        for part, p in zip(plan.parts, blk_params, strict=True):
+            sub = copy.copy(part.system)
+            sub.params = dict(p)
+            run.syslist.append(sub)
+        run.params = {}
+    else:
+        run = copy.copy(system)
+        run.params = dict(blk_params[0])
+    if not ext.callable:
+        return run
+    # A callable input, evaluated at the exact stage times around python-control's path.
+    run._update_params(None)
+    at = ext.at
+
+    def updfcn(t, x, u, _):
+        return run._rhs(t, x, np.asarray(at(t)))
+
+    def outfcn(t, x, u, _):
+        return run._out(t, x, np.asarray(at(t)))
+
+    return ct.nlsys(
+        updfcn,
+        outfcn,
+        inputs=plan.input_labels,
+        outputs=plan.output_labels,
+        states=plan.state_labels,
+        name=system.name,
+    )
 
 
-def _initial_state(system, x0) -> np.ndarray:
-    base = default_initial_state(system)
-    if x0 is None:
-        return base
-    if isinstance(x0, Mapping):
-        labels = list(system.state_labels)
-        for key, value in x0.items():
-            if key not in labels:
-                raise ValueError(f"x0: unknown state {key!r}; states are {labels}")
-            base[labels.index(key)] = V.finite(f"x0[{key!r}]", value)
-        return base
-    arr = np.asarray(x0, dtype=float).reshape(-1)
-    if arr.size != system.nstates:
-        raise ValueError(
-            f"x0 must have {system.nstates} entries (states {list(system.state_labels)}), "
-            f"got {arr.size}"
-        )
-    if not np.all(np.isfinite(arr)):
-        raise ValueError(f"x0 must be finite, got {arr.tolist()}")
-    return arr
-
-
-def _check_params(system, params) -> None:
-    if not params:
-        return
-    blocks = _blocks(system)
-    allowed = set(system.params)
-    for b in blocks:
-        allowed |= set(b.params)
-    V.known_keys("params", params, allowed)
-    for b in blocks:
-        if isinstance(b, Block):
-            b.validate(params)
+# Bytes per time point held by input_output_response and the solver: the grid, states
+# (solve_ivp's list and its stacked copy), inputs, outputs, plus per-step array objects.
+def _series_bytes(plan: LoopPlan, n_points: int) -> float:
+    per_point = 8 * (3 + 3 * plan.nstates + 2 * plan.ne + 2 * len(plan.output_labels)) + 250
+    return float(per_point) * n_points
 
 
 def simulate(
@@ -87,8 +132,8 @@ def simulate(
     x0=None,
     dt: float = 1e-3,
     solver="ode4",
-    params: Mapping[str, float] | None = None,
-    inputs=0.0,
+    params: Mapping[str, object] | None = None,
+    inputs: float | np.ndarray | Callable | Mapping = 0.0,
     fused: bool = True,
 ) -> ct.TimeResponseData:
     r"""Simulate a system on a fixed time grid with a fixed-step solver.
@@ -98,12 +143,13 @@ def simulate(
     (:func:`rovctl.solvers.fixed_grid`), so the response is sampled exactly at the
     steps, as Simulink's fixed-step solvers do.
 
-    For an interconnection made only of rovctl blocks (such as
-    :func:`rovctl.tracking_loop`), the blocks' output functions are evaluated once each
-    in dependency order instead of python-control's repeated passes (see
-    :mod:`rovctl._fused`); the equations are the same functions and the results equal
-    ``input_output_response`` on the interconnection to rounding. ``fused=False`` runs
-    the interconnection through python-control unchanged.
+    The system's loop plan (:mod:`rovctl.plan`) evaluates its signals in one ordered
+    pass instead of python-control's repeated passes over the interconnection, for
+    rovctl blocks and for a user's own systems alike (their feedthrough is probed; see
+    :func:`rovctl.plan.probe_feedthrough`); the equations are the same functions and the
+    results equal ``input_output_response`` on the interconnection to rounding.
+    ``fused=False``, or a loop whose signals form an algebraic loop, runs
+    python-control's own evaluation.
 
     Parameters
     ----------
@@ -117,33 +163,44 @@ def simulate(
         ``{'plant_theta': 5, 'plant_q': -2}``) to values and leaves the others at their
         defaults; ``None`` uses :func:`default_initial_state`.
     dt : float, default 1e-3
-        Step size, s; > 0 and at most `t_final`. The thesis uses 1e-3.
+        Step size, s; > 0 and at most `t_final`. The thesis uses 1e-3. For an adaptive
+        `solver`, the output sampling.
     solver : str or scipy.integrate.OdeSolver subclass, default 'ode4'
         ``'ode1'`` ... ``'ode5'`` (Simulink's fixed-step solvers, see
-        :mod:`rovctl.solvers`) or any OdeSolver class accepting a ``step`` keyword.
+        :mod:`rovctl.solvers`), any :class:`rovctl.solvers.FixedStepSolver` subclass, or
+        another OdeSolver class (adaptive; `dt` is then the output grid only).
     params : dict, optional
-        Parameter overrides, passed to ``input_output_response(params=...)``; every key
-        must be a parameter of some block. Values are validated like the factories'.
-    inputs : float or array_like, default 0
-        External inputs ``U`` of the system (e.g. the loop's ``d`` when no disturbance
-        block is connected): a scalar, or an array of shape (ninputs, n_steps + 1).
+        Parameter overrides: ``'name'`` sets that parameter in every block that has it
+        (python-control's rule), ``'block.name'`` (e.g. ``'plant.b'``) in that block only
+        and wins. Every key must be a parameter of some block; values are validated as
+        the factories validate them (``TypeError`` for a value that is not a number).
+    inputs : float, array_like, callable or dict, default 0
+        External inputs of the system (e.g. the loop's ``d`` when no disturbance block is
+        connected): a number; an array of shape (n_time,) or (ninputs, n_time) on the
+        grid (interpolated linearly at the solver's stages, as python-control does); a
+        callable ``f(t)`` returning one number or ninputs numbers (evaluated at the exact
+        stage times); or a dict ``{input name: any of these}``.
     fused : bool, default True
-        Use the one-pass evaluation for interconnections of rovctl blocks.
+        Use the one-pass evaluation.
 
     Returns
     -------
     control.TimeResponseData
         Time, outputs (``response.outputs``, shape (noutputs, n)), states and inputs,
-        with signal labels; ``response.to_pandas()`` and indexing by label work as in
-        python-control.
+        with signal labels; indexing by label works as in python-control.
 
     Raises
     ------
+    TypeError
+        For a horizon, step, gain or initial state that is not a number.
     ValueError
-        For a bad horizon, step, solver name, initial state or parameter.
+        For a bad horizon, step, solver name, initial state or parameter, or a run whose
+        series would not fit in memory.
     SimulationError
         When a state or output becomes non-finite; the message names the time and the
-        state.
+        state. Any other exception raised inside a user's system propagates as itself.
+    FeedthroughError
+        When a user's system reads an input its probed feedthrough map missed.
 
     Examples
     --------
@@ -155,38 +212,42 @@ def simulate(
     >>> resp.time.shape, resp.outputs.shape
     ((101,), (12, 101))
     """
-    tf = V.positive("t_final", t_final)
-    step = V.positive("dt", dt)
-    if step > tf * (1 + 1e-12):
-        raise ValueError(f"dt must lie in (0, t_final] = (0, {tf:g}] s, got {dt!r}")
+    tf, step = check_horizon(t_final, dt)
     method = get_solver(solver)
-    if system.isdtime(strict=True):
-        raise ValueError("system must be continuous time (dt = 0)")
-    _check_params(system, params)
-    X0 = _initial_state(system, x0)
-    T = fixed_grid(0.0, tf, step)
-    run = system
-    if fused and isinstance(system, ct.InterconnectedSystem):
-        run = fuse(system, params) or system
+    plan = loop_plan(system)
+    blk_params, _ = plan.resolve_params(params)
+    parsed, _ = plan.initial_states(x0)
+    X0 = plan.single_state(parsed)
+    grid = FixedGrid(0.0, tf, step)
+    check_memory(_series_bytes(plan, len(grid)), "the response's time series", t_final=tf, dt=step)
+    T = grid.array()
+    ext = ExternalInputs(plan.input_labels, inputs, T)
+    if fused and plan.schedulable:
+        run = _one_pass_system(plan, blk_params, ext)
+    else:
+        run = _python_control_system(plan, blk_params, ext)
+    U = 0.0 if ext.callable else ext.on_grid(T)
+    fixed = isinstance(method, type) and issubclass(method, FixedStepSolver)
     try:
         resp = ct.input_output_response(
             run,
             T,
-            inputs,
+            U,
             X0,
-            params=None if run is not system else params,
             solve_ivp_method=method,
-            solve_ivp_kwargs={"step": step},
+            solve_ivp_kwargs={"dt": step} if fixed else {},
         )
     except RuntimeError as exc:
-        if "non-finite" in str(exc):
-            raise SimulationError(
-                f"{exc}; states {list(system.state_labels)}".replace("solve_ivp failed: ", "")
-            ) from None
-        raise
+        if isinstance(exc, SimulationError) or NONFINITE_MESSAGE not in str(exc):
+            raise
+        raise SimulationError(
+            f"{exc}; states {plan.state_labels}".replace("solve_ivp failed: ", "")
+        ) from None
+    if ext.callable:
+        resp.u = ext.on_grid(T)
     bad = ~np.isfinite(resp.outputs.reshape(resp.noutputs, -1))
     if bad.any():
         j = int(np.argmax(bad.any(axis=0)))
-        names = [system.output_labels[i] for i in np.flatnonzero(bad[:, j])]
+        names = [plan.output_labels[i] for i in np.flatnonzero(bad[:, j])]
         raise SimulationError(f"non-finite output {names} at t = {resp.time[j]:.6g} s")
     return resp

@@ -3,21 +3,25 @@
 The solvers are `scipy.integrate.OdeSolver` subclasses, so they can be passed
 as ``method`` to `scipy.integrate.solve_ivp` and as ``solve_ivp_method`` to
 `control.input_output_response`. The fixed step size is given with the
-solver-specific keyword ``step`` (in s)::
+solver-specific keyword ``dt`` (in s; ``step`` is its deprecated alias)::
 
     control.input_output_response(
-        sys, T, U, X0, solve_ivp_method=ODE4, solve_ivp_kwargs={"step": 1e-3}
+        sys, T, U, X0, solve_ivp_method=ODE4, solve_ivp_kwargs={"dt": 1e-3}
     )
 
 Every solver steps exactly on the time grid returned by `fixed_grid`: the time
 of step ``n`` is ``grid[n]`` (never an accumulated sum of steps), and when the
 horizon is not a multiple of the step, the last step is shortened so that it
-lands on ``t_bound``. Pass ``t_eval=fixed_grid(t0, t_bound, step)`` to
+lands on ``t_bound``. Pass ``t_eval=fixed_grid(t0, t_bound, dt)`` to
 `scipy.integrate.solve_ivp` to get the states exactly at the step ends.
 
-All methods share one algorithm, `FixedStepSolver`; each subclass is only a
-Butcher tableau (``A``, ``B``, ``C``, ``order``), in the style of
-``scipy/integrate/_ivp/rk.py``:
+All methods share one algorithm, `rk_step`, which advances one step of an explicit
+Runge-Kutta method given as a `Tableau`; each solver class is only a Butcher tableau
+(``A``, ``B``, ``C``, ``order``), in the style of ``scipy/integrate/_ivp/rk.py``.
+`FixedStepSolver` (one state vector, for `scipy.integrate.solve_ivp` and
+`control.input_output_response`) and the batch engine of :func:`rovctl.simulate_batch`
+(states of shape ``(n, n_runs)``) both step with `rk_step`, so a run of a batch and the
+same run through python-control do the same arithmetic:
 
 ========  ====================  =====  ======  ===========================
 Simulink  class                 order  stages  method
@@ -41,7 +45,7 @@ Examples
 >>> grid = fixed_grid(0.0, 1.0, 0.25)
 >>> grid
 array([0.  , 0.25, 0.5 , 0.75, 1.  ])
->>> sol = solve_ivp(lambda t, y: -y, (0.0, 1.0), [1.0], method=ODE4, t_eval=grid, step=0.25)
+>>> sol = solve_ivp(lambda t, y: -y, (0.0, 1.0), [1.0], method=ODE4, t_eval=grid, dt=0.25)
 >>> bool(np.array_equal(sol.t, grid)), sol.nfev
 (True, 17)
 >>> bool(abs(sol.y[0, -1] - np.exp(-1.0)) < 1e-4)
@@ -66,11 +70,18 @@ __all__ = [
     "ODE4",
     "ODE5",
     "SOLVERS",
+    "FixedGrid",
     "FixedStepDenseOutput",
     "FixedStepSolver",
+    "Tableau",
+    "combine",
     "fixed_grid",
     "get_solver",
+    "rk_step",
 ]
+
+NONFINITE_MESSAGE = "non-finite state"
+"""How a failed step's message starts (scipy's contract: a step returns success, message)."""
 
 # A step may exceed the horizon by this relative amount (rounding of user input).
 _STEP_HORIZON_RTOL = 1e-12
@@ -78,13 +89,126 @@ _STEP_HORIZON_RTOL = 1e-12
 _WHOLE_STEPS_RTOL = 1e-9
 
 
-def fixed_grid(t0: float, t_bound: float, step: float) -> np.ndarray:
+def _step_argument(dt, step, where: str) -> object:
+    """Return the step given as ``dt`` or as its deprecated alias ``step``."""
+    if step is not None:
+        if dt is not None:
+            raise TypeError(f"{where}: give the step once, as dt (step is its deprecated alias)")
+        warnings.warn(
+            f"{where}: the keyword 'step' is deprecated; use 'dt' (the step size in s)",
+            DeprecationWarning,
+            stacklevel=3,
+        )
+        return step
+    return dt
+
+
+class FixedGrid:
+    """The time grid of the fixed-step solvers, computed point by point.
+
+    ``FixedGrid(t0, t_bound, dt).array()`` is `fixed_grid`; ``grid.time(k)`` gives its
+    point ``k`` without building the array, so a run of any length can be stepped in
+    memory independent of its horizon (:func:`rovctl.simulate_batch` with
+    ``metrics_only=True``).
+
+    Parameters
+    ----------
+    t0 : float
+        Initial time, in s.
+    t_bound : float
+        Final time, in s; may be smaller than `t0` or equal to it.
+    dt : float
+        Nominal step, in s: finite, > 0 and, unless ``t0 == t_bound``, at most
+        ``|t_bound - t0|``.
+
+    Attributes
+    ----------
+    n_points : int
+        Number of grid points (``N + 1`` or ``N + 2``, see `fixed_grid`).
+    dt : float
+        Nominal step, s.
+
+    Raises
+    ------
+    TypeError
+        If an argument is not a real number.
+    ValueError
+        If `dt` is not finite and > 0, exceeds the horizon, or `t0`/`t_bound` are not
+        finite.
+    """
+
+    def __init__(self, t0: float, t_bound: float, dt: float) -> None:
+        h = _real("dt", dt)
+        if not (math.isfinite(h) and h > 0.0):
+            raise ValueError(f"dt (the step) must be a finite number > 0 s, got {dt!r}")
+        t0 = _real("t0", t0)
+        t_bound = _real("t_bound", t_bound)
+        if not (math.isfinite(t0) and math.isfinite(t_bound)):
+            raise ValueError(
+                f"t0 and t_bound must be finite, got t0 = {t0!r}, t_bound = {t_bound!r}"
+            )
+        self.t0, self.t_bound, self.dt = t0, t_bound, h
+        span = t_bound - t0
+        length = abs(span)
+        if span != 0.0 and h > length * (1.0 + _STEP_HORIZON_RTOL):
+            raise ValueError(
+                f"dt = {h!r} s (the step) is larger than the simulation horizon: dt must be "
+                f"in (0, |t_bound - t0|] = (0, {length!r}] s"
+            )
+        self.direction = 1.0 if span >= 0.0 else -1.0
+        if span == 0.0:
+            self._whole, self.n_points = 0, 1
+            return
+        ratio = length / h
+        n = round(ratio)
+        if abs(ratio - n) <= _WHOLE_STEPS_RTOL * max(1, n):
+            self._whole, self.n_points = n, n + 1
+        else:
+            n = math.floor(ratio)
+            self._whole, self.n_points = n, n + 2
+
+    def __len__(self) -> int:
+        """Return the number of grid points."""
+        return self.n_points
+
+    def time(self, k: int) -> float:
+        """Return grid point ``k`` (``0 <= k < n_points``), in s, equal to ``array()[k]``."""
+        if k == self.n_points - 1:
+            return self.t_bound
+        return self.t0 + self.direction * (k * self.dt)
+
+    def times(self, indices) -> np.ndarray:
+        """Return the grid points at integer ``indices`` (an array), in s."""
+        k = np.asarray(indices)
+        return np.where(
+            k == self.n_points - 1, self.t_bound, self.t0 + self.direction * (k * self.dt)
+        )
+
+    def array(self) -> np.ndarray:
+        """Return the whole grid as an array (`fixed_grid`)."""
+        if self.n_points == 1:
+            return np.array([self.t0])
+        grid = np.empty(self.n_points)
+        grid[: self._whole + 1] = self.t0 + self.direction * (np.arange(self._whole + 1) * self.dt)
+        grid[-1] = self.t_bound
+        return grid
+
+
+def _real(name: str, value) -> float:
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, float, np.number)):
+        raise TypeError(f"{name} must be a real number, got {type(value).__name__} {value!r}")
+    return float(value)
+
+
+def fixed_grid(
+    t0: float, t_bound: float, dt: float | None = None, *, step: float | None = None
+) -> np.ndarray:
     """Return the time grid that the fixed-step solvers step on.
 
-    With ``span = t_bound - t0`` and ``N = round(|span| / step)``, the grid is
-    ``t0 + sign(span) * arange(N + 1) * step`` with the last point set exactly
-    to `t_bound` when ``|span| / step`` is within ``1e-9 * max(1, N)`` of the
-    integer ``N``. Otherwise ``N = floor(|span| / step)`` whole steps are
+    With ``span = t_bound - t0`` and ``N = round(|span| / dt)``, the grid is
+    ``t0 + sign(span) * arange(N + 1) * dt`` with the last point set exactly
+    to `t_bound` when ``|span| / dt`` is within ``1e-9 * max(1, N)`` of the
+    integer ``N``. Otherwise ``N = floor(|span| / dt)`` whole steps are
     followed by a last, shorter step that ends exactly on `t_bound`.
 
     Parameters
@@ -94,9 +218,11 @@ def fixed_grid(t0: float, t_bound: float, step: float) -> np.ndarray:
     t_bound : float
         Final time, in s. May be smaller than `t0` (integration backwards in
         time) or equal to it.
-    step : float
+    dt : float
         Nominal step size, in s. Must be finite, > 0 and, unless
         ``t0 == t_bound``, at most ``|t_bound - t0|``.
+    step : float, optional
+        Deprecated alias of `dt`.
 
     Returns
     -------
@@ -106,8 +232,10 @@ def fixed_grid(t0: float, t_bound: float, step: float) -> np.ndarray:
 
     Raises
     ------
+    TypeError
+        If an argument is not a real number.
     ValueError
-        If `step` is not a finite number > 0, if `step` is larger than the
+        If `dt` is not a finite number > 0, if `dt` is larger than the
         horizon ``|t_bound - t0|``, or if `t0` or `t_bound` is not finite.
 
     Examples
@@ -119,37 +247,163 @@ def fixed_grid(t0: float, t_bound: float, step: float) -> np.ndarray:
     >>> fixed_grid(1.0, 0.0, 0.5)
     array([1. , 0.5, 0. ])
     """
-    try:
-        h = float(step)
-    except (TypeError, ValueError):
-        h = math.nan
-    if not (math.isfinite(h) and h > 0.0):
-        raise ValueError(f"step must be a finite number > 0 s, got {step!r}")
-    t0 = float(t0)
-    t_bound = float(t_bound)
-    if not (math.isfinite(t0) and math.isfinite(t_bound)):
-        raise ValueError(f"t0 and t_bound must be finite, got t0 = {t0!r}, t_bound = {t_bound!r}")
-    span = t_bound - t0
-    if span == 0.0:
-        return np.array([t0])
-    length = abs(span)
-    if h > length * (1.0 + _STEP_HORIZON_RTOL):
-        raise ValueError(
-            f"step = {h!r} s is larger than the simulation horizon: step must be in "
-            f"(0, |t_bound - t0|] = (0, {length!r}] s"
+    dt = _step_argument(dt, step, "fixed_grid")
+    if dt is None:
+        raise TypeError("fixed_grid: dt (the step size in s) is required")
+    return FixedGrid(t0, t_bound, dt).array()
+
+
+# --- one step of an explicit Runge-Kutta method -----------------------------------------
+
+
+class Tableau:
+    """An explicit Runge-Kutta method as the sparse rows of its Butcher tableau.
+
+    Parameters
+    ----------
+    A : array_like, shape (s, s)
+        Strictly lower triangular coefficients.
+    B : array_like, shape (s,)
+        Weights.
+    C : array_like, shape (s,)
+        Nodes, ``C[0] == 0``.
+
+    Attributes
+    ----------
+    n_stages : int
+        Number of stages s.
+    stages : tuple
+        For stages 1 .. s-1: ``(i, ((j, a_ij), ...), c_i)`` with the non-zero
+        coefficients only.
+    weights : tuple
+        ``((j, b_j), ...)``, non-zero weights only.
+
+    Raises
+    ------
+    TypeError
+        If the arrays do not form an explicit tableau.
+    """
+
+    def __init__(self, A: ArrayLike, B: ArrayLike, C: ArrayLike) -> None:
+        A = np.asarray(A, dtype=float)
+        B = np.asarray(B, dtype=float)
+        C = np.asarray(C, dtype=float)
+        s = B.shape[0] if B.ndim == 1 else -1
+        if (
+            s < 1
+            or C.shape != (s,)
+            or A.shape != (s, s)
+            or np.any(np.triu(A) != 0.0)
+            or C[0] != 0.0
+        ):
+            raise TypeError(
+                "inconsistent Butcher tableau (need A strictly lower triangular (s, s), "
+                "B and C of shape (s,), C[0] == 0)"
+            )
+        self.n_stages = s
+        self.stages = tuple(
+            (i, tuple((j, float(A[i, j])) for j in range(i) if A[i, j] != 0.0), float(C[i]))
+            for i in range(1, s)
         )
-    direction = 1.0 if span > 0.0 else -1.0
-    ratio = length / h
-    n = round(ratio)
-    if abs(ratio - n) <= _WHOLE_STEPS_RTOL * max(1, n):
-        grid = t0 + direction * (np.arange(n + 1) * h)
-        grid[-1] = t_bound
-        return grid
-    n = math.floor(ratio)
-    grid = np.empty(n + 2)
-    grid[:-1] = t0 + direction * (np.arange(n + 1) * h)
-    grid[-1] = t_bound
-    return grid
+        self.weights = tuple((j, float(B[j])) for j in range(s) if B[j] != 0.0)
+
+
+def _pow2(c: float) -> bool:
+    """Return True if ``c`` is a power of two, so ``(c K) h == K (c h)`` exactly."""
+    m, _ = math.frexp(c)
+    return c > 0.0 and m == 0.5
+
+
+def combine(out: np.ndarray, y: np.ndarray, h: float, K: np.ndarray, coefs, tmp: np.ndarray):
+    """Write ``y + h * sum_j c_j K[j]`` into ``out`` and return it.
+
+    The sum is taken term by term in the order of `coefs` with elementwise ufuncs (no
+    BLAS), so every entry (every run of a batch) is rounded the same way whatever the
+    array's shape; a single power-of-two coefficient folds into ``h`` exactly.
+
+    Parameters
+    ----------
+    out : numpy.ndarray, shape (n,) or (n, n_runs)
+        Result buffer.
+    y : numpy.ndarray, same shape
+        State at the start of the step.
+    h : float
+        Step, s.
+    K : numpy.ndarray, shape (s, ...)
+        Stage derivatives.
+    coefs : sequence of (int, float)
+        ``(j, c_j)`` pairs.
+    tmp : numpy.ndarray, same shape as `out`
+        Scratch buffer.
+
+    Returns
+    -------
+    numpy.ndarray
+        `out`.
+    """
+    if not coefs:
+        out[...] = y
+        return out
+    j0, c0 = coefs[0]
+    if len(coefs) == 1 and _pow2(c0):
+        np.multiply(K[j0], c0 * h, out=out)
+        out += y
+        return out
+    np.multiply(K[j0], c0, out=out)
+    for j, c in coefs[1:]:
+        np.multiply(K[j], c, out=tmp)
+        out += tmp
+    out *= h
+    out += y
+    return out
+
+
+def rk_step(fun, t: float, t_new: float, y, K, tableau: Tableau, stage, out, tmp):
+    """Advance one step of an explicit Runge-Kutta method; the one step function of rovctl.
+
+    ``K[0]`` must hold the derivative at ``(t, y)``; the other stages are evaluated with
+    ``fun(t_i, y_i, K[i])``, which writes the derivative into ``K[i]``. The stage at
+    ``c_i = 1`` is evaluated at ``t_new`` exactly (grid times are never recomputed).
+
+    Parameters
+    ----------
+    fun : callable ``fun(t, y, k_out)``
+        Right-hand side writing :math:`f(t, y)` into ``k_out``.
+    t, t_new : float
+        Start and end of the step, s.
+    y : numpy.ndarray, shape (n,) or (n, n_runs)
+        State at `t`.
+    K : numpy.ndarray, shape (s, ...) like `y`
+        Stage buffer; ``K[0]`` given.
+    tableau : Tableau
+        The method.
+    stage, out, tmp : numpy.ndarray, shaped like `y`
+        Buffers for the stage states, the result and scratch.
+
+    Returns
+    -------
+    numpy.ndarray
+        `out`, the state at `t_new`.
+
+    Examples
+    --------
+    One RK4 step of :math:`y' = -y` from 1 with h = 0.5 is the stability polynomial
+    :math:`1 - h + h^2/2 - h^3/6 + h^4/24`:
+
+    >>> import numpy as np
+    >>> from rovctl.solvers import ODE4, rk_step
+    >>> def f(t, y, k):
+    ...     k[...] = -y
+    >>> y = np.array([1.0]); K = np.empty((4, 1)); K[0] = -y
+    >>> out = rk_step(f, 0.0, 0.5, y, K, ODE4.tableau, *np.empty((3, 1)))
+    >>> abs(float(out[0]) - (1 - 0.5 + 0.125 - 0.125 / 6 + 0.0625 / 24)) < 1e-15
+    True
+    """
+    h = t_new - t
+    for i, coefs, c in tableau.stages:
+        combine(stage, y, h, K, coefs, tmp)
+        fun(t_new if c == 1.0 else t + c * h, stage, K[i])
+    return combine(out, y, h, K, tableau.weights, tmp)
 
 
 def _warn_extraneous(extraneous: dict[str, Any]) -> None:
@@ -260,7 +514,7 @@ class FixedStepSolver(OdeSolver):
     (ndarray, shape (s, s), strictly lower triangular), ``B`` (shape (s,)),
     ``C`` (shape (s,), with ``C[0] == 0``), ``order`` and ``n_stages = s``.
 
-    The solver advances exactly on ``fixed_grid(t0, t_bound, step)``. The
+    The solver advances exactly on ``fixed_grid(t0, t_bound, dt)`` with `rk_step`. The
     derivative at the end of each step is evaluated once and reused as the
     first stage of the next step, so ``N`` steps cost ``n_stages * N + 1``
     right-hand-side evaluations. If the state or its derivative at the end of
@@ -283,10 +537,12 @@ class FixedStepSolver(OdeSolver):
     vectorized : bool, optional
         Whether `fun` is vectorized (see `scipy.integrate.OdeSolver`). The
         solver always calls `fun` with a single state of shape (n,).
-    step : float
+    dt : float
         Nominal step size, in s: finite, > 0 and at most ``|t_bound - t0|``.
         Required, although keyword-only in practice (``solve_ivp(...,
-        step=1e-3)`` or ``solve_ivp_kwargs={"step": 1e-3}``).
+        dt=1e-3)`` or ``solve_ivp_kwargs={"dt": 1e-3}``).
+    step : float, optional
+        Deprecated alias of `dt`.
     **extraneous
         Other keyword arguments (such as ``rtol``, ``atol``, ``first_step``
         or ``max_step``) have no effect; a warning is issued for them, as for
@@ -313,7 +569,7 @@ class FixedStepSolver(OdeSolver):
     fixed_step : float
         Nominal step size, in s.
     grid : ndarray
-        The step times ``fixed_grid(t0, t_bound, step)``, in s.
+        The step times ``fixed_grid(t0, t_bound, dt)``, in s.
     nfev : int
         Number of right-hand-side evaluations.
     njev : int
@@ -328,9 +584,9 @@ class FixedStepSolver(OdeSolver):
     Raises
     ------
     ValueError
-        If `step` is missing or invalid (see `fixed_grid`) or `y0` is complex.
+        If `dt` is missing or invalid (see `fixed_grid`) or `y0` is complex.
     TypeError
-        If the class does not define a Butcher tableau.
+        If the class does not define a Butcher tableau, or `dt` is not a number.
     """
 
     A: np.ndarray = NotImplemented
@@ -338,32 +594,23 @@ class FixedStepSolver(OdeSolver):
     C: np.ndarray = NotImplemented
     order: int = NotImplemented
     n_stages: int = NotImplemented
-    _stage_table: tuple[tuple[int, np.ndarray, float], ...] = ()
+    tableau: Tableau | None = None
 
     def __init_subclass__(cls, **kwargs: Any) -> None:
-        """Check the Butcher tableau of a subclass and precompute its stage rows."""
+        """Check the Butcher tableau of a subclass and build its `Tableau`."""
         super().__init_subclass__(**kwargs)
         if cls.B is NotImplemented:
             return
-        A = np.asarray(cls.A, dtype=float)
-        B = np.asarray(cls.B, dtype=float)
-        C = np.asarray(cls.C, dtype=float)
-        s = B.shape[0]
-        if (
-            B.shape != (s,)
-            or C.shape != (s,)
-            or A.shape != (s, s)
-            or cls.n_stages != s
-            or np.any(np.triu(A) != 0.0)
-            or C[0] != 0.0
-        ):
-            raise TypeError(
-                f"{cls.__name__}: inconsistent Butcher tableau (need A strictly lower "
-                "triangular (s, s), B and C of shape (s,), C[0] == 0, n_stages == s)"
-            )
-        cls.A, cls.B, cls.C = A, B, C
-        # Per stage 1..s-1: (stage index, A row restricted to previous stages, c_i).
-        cls._stage_table = tuple((i, A[i, :i].copy(), float(C[i])) for i in range(1, s))
+        try:
+            tableau = Tableau(cls.A, cls.B, cls.C)
+        except TypeError as exc:
+            raise TypeError(f"{cls.__name__}: {exc}") from None
+        if cls.n_stages != tableau.n_stages:
+            raise TypeError(f"{cls.__name__}: inconsistent Butcher tableau (n_stages != s)")
+        cls.A = np.asarray(cls.A, dtype=float)
+        cls.B = np.asarray(cls.B, dtype=float)
+        cls.C = np.asarray(cls.C, dtype=float)
+        cls.tableau = tableau
 
     def __init__(
         self,
@@ -372,6 +619,7 @@ class FixedStepSolver(OdeSolver):
         y0: ArrayLike,
         t_bound: float,
         vectorized: bool = False,
+        dt: float | None = None,
         step: float | None = None,
         **extraneous: Any,
     ) -> None:
@@ -381,49 +629,51 @@ class FixedStepSolver(OdeSolver):
                 f"{type(self).__name__} defines no Butcher tableau; use ODE1 ... ODE5 or "
                 "a subclass that sets A, B, C, order and n_stages"
             )
-        if step is None:
+        dt = _step_argument(dt, step, type(self).__name__)
+        if dt is None:
             raise ValueError(
-                "step is required: pass the fixed step size in s, e.g. "
-                "solve_ivp(..., method=ODE4, step=1e-3) or solve_ivp_kwargs={'step': 1e-3}"
+                "dt is required: pass the fixed step size in s, e.g. "
+                "solve_ivp(..., method=ODE4, dt=1e-3) or solve_ivp_kwargs={'dt': 1e-3}"
             )
         if np.iscomplexobj(y0):
             raise ValueError(
                 "y0 must be real: the fixed-step solvers do not support complex states"
             )
-        self.grid = fixed_grid(t0, t_bound, step)
-        self.fixed_step = float(step)
+        self.grid = FixedGrid(t0, t_bound, dt).array()
+        self.fixed_step = float(dt)
         super().__init__(fun, float(t0), y0, float(t_bound), vectorized, support_complex=False)
         self.y_old = None
         self.f_old = None
         self.f = self.fun(self.t, self.y)
         self._index = 0
         self.K = np.empty((self.n_stages, self.n))
-        self._stages = tuple((self.K[i], a, self.K[:i], c) for i, a, c in self._stage_table)
+        self._stage = np.empty(self.n)
+        self._tmp = np.empty(self.n)
+
+    def _fun_into(self, t: float, y: np.ndarray, out: np.ndarray) -> None:
+        out[...] = self.fun(t, y)
 
     def _step_impl(self) -> tuple[bool, str | None]:
         index = self._index + 1
         t = self.t
         t_new = self.grid.item(index)
-        h = t_new - t
         y = self.y
-        fun = self.fun
         K = self.K
         K[0] = self.f
-        for k_i, a, k_prev, c in self._stages:
-            k_i[...] = fun(t_new if c == 1.0 else t + c * h, y + h * (a @ k_prev))
-        y_new = y + h * (self.B @ K)
-        f_new = fun(t_new, y_new)
+        y_new = np.empty_like(y)
+        rk_step(self._fun_into, t, t_new, y, K, self.tableau, self._stage, y_new, self._tmp)
+        f_new = self.fun(t_new, y_new)
         # A finite sum implies finite elements; check elementwise only otherwise
         # (the sum can overflow although every element is finite).
         if not math.isfinite(y_new.sum() + f_new.sum()):
             if not np.isfinite(y_new).all():
                 return (
                     False,
-                    f"non-finite state at t = {t_new:.10g} s: y = {_format_vector(y_new)}",
+                    f"{NONFINITE_MESSAGE} at t = {t_new:.10g} s: y = {_format_vector(y_new)}",
                 )
             if not np.isfinite(f_new).all():
                 return False, (
-                    f"non-finite state derivative at t = {t_new:.10g} s: "
+                    f"{NONFINITE_MESSAGE} derivative at t = {t_new:.10g} s: "
                     f"y = {_format_vector(y_new)}, dy/dt = {_format_vector(f_new)}"
                 )
         self._index = index

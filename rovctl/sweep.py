@@ -12,34 +12,28 @@ executor.
 
 from __future__ import annotations
 
-import json
-import math
 import os
+import pickle
 import sys
 import warnings
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Mapping, Sequence
 from concurrent.futures import Executor, ProcessPoolExecutor, as_completed
 from dataclasses import dataclass, field
 
+import control as ct
 import numpy as np
 
+from . import _validation as V
 from ._validation import TheoremConditionWarning
-from .batch import (
-    BatchResult,
-    _check_settings,
-    _columns_to_csv,
-    _Plan,
-    _resolve,
-    _run_batch,
-    _RunTable,
-    _warn_nonfinite,
-)
+from .batch import AUTO, BatchResult, check_settings, run_batch, warn_nonfinite
+from .plan import loop_plan
+from .records import RunTable
 
 __all__ = ["SweepResult", "sweep"]
 
 
 @dataclass
-class SweepResult(_RunTable):
+class SweepResult(RunTable):
     """Result of :func:`sweep`: the inputs of every run, its metrics and finite flag.
 
     Attributes
@@ -60,6 +54,12 @@ class SweepResult(_RunTable):
         Names along the second axis of `outputs`.
     meta : dict
         The sweep's settings: loop, horizon, step, solver, seed and what was varied.
+
+    Notes
+    -----
+    ``n_runs`` is the total number of runs (grid points x samples); ``as_dict()``,
+    ``to_json(path=None)`` and ``to_csv(path=None)`` export the table as every result of
+    many runs does (:class:`rovctl.records.RunTable`).
     """
 
     inputs: dict[str, np.ndarray]
@@ -71,56 +71,11 @@ class SweepResult(_RunTable):
     output_labels: list[str] = field(default_factory=list)
     meta: dict = field(default_factory=dict)
 
-    @property
-    def n_runs(self) -> int:
-        """Number of runs."""
-        return int(self.finite.size)
-
-    @property
-    def nonfinite_runs(self) -> np.ndarray:
-        """Indices of the runs that went non-finite."""
-        return np.flatnonzero(~self.finite)
-
     def _input_columns(self) -> dict[str, np.ndarray]:
         return dict(self.inputs)
 
-    def to_json(self, path: str | os.PathLike | None = None) -> str:
-        """Return (and with `path`, write) ``{**meta, 'n_runs': n, 'runs': [records]}``.
-
-        Parameters
-        ----------
-        path : str or path-like, optional
-            File to write the JSON text to.
-
-        Returns
-        -------
-        str
-            Strict JSON (no NaN or Infinity tokens).
-        """
-        text = json.dumps({**self.meta, "n_runs": self.n_runs, "runs": self.table("records")})
-        if path is not None:
-            with open(path, "w", encoding="utf-8") as fh:
-                fh.write(text)
-        return text
-
-    def to_csv(self, path: str | os.PathLike | None = None) -> str:
-        """Return (and with `path`, write) the table of runs as CSV, one row per run.
-
-        Parameters
-        ----------
-        path : str or path-like, optional
-            File to write the CSV text to.
-
-        Returns
-        -------
-        str
-            CSV with a header row; ``nan``/``inf`` written as such.
-        """
-        text = _columns_to_csv(self.columns())
-        if path is not None:
-            with open(path, "w", encoding="utf-8", newline="") as fh:
-                fh.write(text)
-        return text
+    def _meta(self) -> dict:
+        return dict(self.meta)
 
 
 # --- building loops inside workers --------------------------------------------------------
@@ -131,7 +86,14 @@ def _build_loop(loop_spec):
         from .thesis import thesis_loop
 
         return thesis_loop(loop_spec)
-    return loop_spec()
+    if isinstance(loop_spec, ct.InputOutputSystem):
+        return loop_spec
+    loop = loop_spec()
+    if not isinstance(loop, ct.NonlinearIOSystem):
+        raise TypeError(
+            f"loop_spec() must return a control.NonlinearIOSystem, got {type(loop).__name__}"
+        )
+    return loop
 
 
 def _check_spec(loop_spec):
@@ -140,38 +102,58 @@ def _check_spec(loop_spec):
     if isinstance(loop_spec, str):
         if loop_spec.lower() not in CONTROLLERS:
             raise ValueError(
-                f"loop_spec must be a design name {sorted(CONTROLLERS)} or a zero-argument "
-                f"callable returning a loop, got {loop_spec!r}"
+                f"loop_spec must be a design name {sorted(CONTROLLERS)}, a loop, or a "
+                f"zero-argument callable returning a loop, got {loop_spec!r}"
             )
         return loop_spec.lower()
+    if isinstance(loop_spec, ct.InputOutputSystem):
+        return loop_spec
     if not callable(loop_spec):
         raise TypeError(
-            "loop_spec must be a design name or a picklable zero-argument callable returning "
-            f"a loop, got {type(loop_spec).__name__}"
+            "loop_spec must be a design name, a loop (control.NonlinearIOSystem) or a "
+            f"zero-argument callable returning a loop, got {type(loop_spec).__name__}"
         )
     return loop_spec
 
 
-def _run_chunk(loop_spec, x0, params, t_final, dt, solver, metrics_only, settling):
+def _check_picklable(spec, executor) -> None:
+    """Check that a process pool can send the loop (or its factory) to its workers."""
+    if not isinstance(executor, ProcessPoolExecutor) or isinstance(spec, str):
+        return
+    try:
+        pickle.dumps(spec)
+    except Exception as exc:
+        what = "loop" if isinstance(spec, ct.InputOutputSystem) else "loop factory"
+        raise TypeError(
+            f"loop_spec: the {what} cannot be sent to a process pool ({type(exc).__name__}: "
+            f"{str(exc).splitlines()[0]}); define it (and the functions of its systems) at "
+            "module level, or use executor='serial' or a dask.distributed executor"
+        ) from None
+
+
+def _run_chunk(loop_spec, x0, params, settings):
     """Run one chunk (executed in a worker); values were validated by :func:`sweep`."""
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", TheoremConditionWarning)
         loop = _build_loop(loop_spec)
-        return _run_batch(
+        return run_batch(
             loop,
-            t_final,
+            settings["t_final"],
             n_runs=None,
             x0=x0 or None,
             params=params or None,
-            dt=dt,
-            solver=solver,
+            dt=settings["dt"],
+            solver=settings["solver"],
+            inputs=settings["inputs"],
             outputs=None,
             decimate=1,
-            metrics_only=metrics_only,
-            errors=("e1", "e2"),
-            control="u",
-            settling=settling,
+            metrics_only=settings["metrics_only"],
+            errors=settings["errors"],
+            control=settings["control"],
+            settling=settings["settling"],
+            progress=False,
             validate=False,
+            where="sweep",
         )
 
 
@@ -179,37 +161,32 @@ def _run_chunk(loop_spec, x0, params, t_final, dt, solver, metrics_only, settlin
 
 
 def _parse_vary(vary):
-    """Return [(name, 'grid', values)] and [(name, 'uniform', (low, high))] in order."""
+    """Return [(name, values)] grid entries and [(name, (low, high))] draws, in order."""
     if not isinstance(vary, Mapping):
-        raise ValueError(f"vary must be a dict name -> values, got {type(vary).__name__}")
+        raise TypeError(f"vary must be a dict name -> values, got {type(vary).__name__}")
+    if not vary:
+        raise ValueError("vary is empty: name at least one state or parameter to vary")
     grid, rand = [], []
     for name, spec in vary.items():
-        name = str(name)
+        if not isinstance(name, str):
+            raise TypeError(f"vary: keys must be state or parameter names (str), got {name!r}")
         if isinstance(spec, tuple):
             if len(spec) != 2:
                 raise ValueError(
                     f"vary[{name!r}]: a tuple means a uniform draw (low, high), got {spec!r}"
                 )
-            try:
-                low, high = float(spec[0]), float(spec[1])
-            except (TypeError, ValueError):
-                raise ValueError(f"vary[{name!r}]: low and high must be numbers") from None
-            if not (math.isfinite(low) and math.isfinite(high)):
-                raise ValueError(f"vary[{name!r}]: low and high must be finite, got {spec!r}")
+            low = V.finite(f"vary[{name!r}] low", spec[0])
+            high = V.finite(f"vary[{name!r}] high", spec[1])
             if low > high:
                 raise ValueError(f"vary[{name!r}]: low = {low:g} > high = {high:g}")
             rand.append((name, (low, high)))
         else:
             try:
-                vals = np.asarray(spec, dtype=float).reshape(-1)
-            except (TypeError, ValueError):
-                raise ValueError(
-                    f"vary[{name!r}] must be a list of values or a (low, high) tuple"
-                ) from None
-            if vals.size == 0:
-                raise ValueError(f"vary[{name!r}]: the grid is empty")
-            if not np.all(np.isfinite(vals)):
-                raise ValueError(f"vary[{name!r}]: grid values must be finite")
+                vals = V.number_array(f"vary[{name!r}]", spec).reshape(-1)
+            except ValueError as exc:
+                if "is empty" in str(exc):
+                    raise ValueError(f"vary[{name!r}]: the grid is empty") from None
+                raise
             grid.append((name, vals))
     return grid, rand
 
@@ -263,49 +240,74 @@ def _progress(progress, total):
     return tqdm(total=total, unit="run", file=sys.stderr, delay=1.0 if progress is None else 0)
 
 
+def _samples(n_samples, n_runs) -> int | None:
+    if n_runs is not None:
+        if n_samples is not None:
+            raise TypeError("sweep: give n_samples only (n_runs is its deprecated alias)")
+        warnings.warn(
+            "sweep(n_runs=...) is deprecated: it counts random samples per grid point; use "
+            "n_samples (SweepResult.n_runs is the total number of runs)",
+            DeprecationWarning,
+            stacklevel=3,
+        )
+        n_samples = n_runs
+    if n_samples is None:
+        return None
+    return V.integer("n_samples", n_samples, minimum=1)
+
+
 def sweep(
-    loop_spec: str | Callable,
+    loop_spec: str | Callable | ct.NonlinearIOSystem,
     *,
     vary: Mapping,
-    n_runs: int | None = None,
+    n_samples: int | None = None,
     seed: int | None = None,
     t_final: float = 20.0,
     dt: float = 1e-3,
-    solver: str = "ode4",
+    solver="ode4",
+    inputs=0.0,
     chunk_size: int = 250,
     executor=None,
     progress: bool | None = None,
     metrics_only: bool = True,
+    errors: Sequence[str] | str | None = AUTO,
+    control: str | None = AUTO,
     settling: Mapping[str, float] | None = None,
+    n_runs: int | None = None,
 ) -> SweepResult:
     r"""Run many closed-loop runs over a grid or random draws, in chunks on an executor.
 
     Parameters
     ----------
-    loop_spec : str or callable
+    loop_spec : str, callable or control.NonlinearIOSystem
         A design name (``'ntsmc1'``, ``'ntsmc2'``, ``'antsmc1'``, ``'antsmc2'``: the
-        thesis case :func:`rovctl.thesis.thesis_loop`, built inside each worker), or a
-        picklable zero-argument callable returning a loop of rovctl blocks (a
-        module-level function: closures and lambdas cannot be sent to a process pool).
+        thesis case :func:`rovctl.thesis.thesis_loop`, built inside each worker), a loop
+        (any system :func:`rovctl.simulate_batch` accepts, a user's own included), or a
+        zero-argument callable returning one. A process pool sends it to its workers by
+        pickling: a loop factory must then be a module-level function, and a loop's
+        systems must have module-level functions (closures and lambdas cannot be
+        pickled; a ``TypeError`` says so before any run).
     vary : dict
         What varies, by name: an initial state label (``'plant_theta'``), a parameter
         (``'b'``) or a block's parameter (``'controller.k'``, see
         :func:`rovctl.simulate_batch`). A value is either a list/array of values (a grid;
         several grid entries form their Cartesian product, the first varying slowest) or
-        a ``(low, high)`` tuple: a uniform draw on [low, high] for each of `n_runs`
+        a ``(low, high)`` tuple: a uniform draw on [low, high] for each of `n_samples`
         samples, crossed with the grid (every grid point sees the same samples).
-    n_runs : int, optional
-        Number of random samples, >= 1; required with ``(low, high)`` entries and not
-        allowed without them. Total runs = grid size x `n_runs`.
+    n_samples : int, optional
+        Number of random samples per grid point, >= 1; required with ``(low, high)``
+        entries and not allowed without them. Total runs = grid size x `n_samples`.
     seed : int, optional
-        Seed of ``numpy.random.default_rng``; required with ``(low, high)`` entries. All
-        draws are made before chunking, in the order of `vary`.
+        Seed of ``numpy.random.default_rng``, >= 0; required with ``(low, high)`` entries.
+        All draws are made before chunking, in the order of `vary`.
     t_final : float, default 20
         Horizon, s.
     dt : float, default 1e-3
         Step, s.
-    solver : str, default 'ode4'
+    solver : str or FixedStepSolver subclass, default 'ode4'
         Fixed-step method ``'ode1'`` ... ``'ode5'``.
+    inputs : float, array_like, callable or dict, default 0
+        External inputs of the loop, as in :func:`rovctl.simulate_batch`.
     chunk_size : int, default 250
         Runs per task, >= 1.
     executor : None, 'process', 'serial', 'dask-local' or concurrent.futures.Executor
@@ -321,8 +323,15 @@ def sweep(
     metrics_only : bool, default True
         Keep only per-run metrics; False also returns every run's time series (memory
         grows with runs x outputs x samples).
+    errors : sequence of str, 'auto' or None, default 'auto'
+        Error signals of the metrics, as in :func:`rovctl.simulate_batch` (``'auto'``:
+        the loop's ``e1``, ``e2``).
+    control : str, 'auto' or None, default 'auto'
+        Control signal of the metrics (``'auto'``: the loop's ``u``).
     settling : dict of str to float, optional
         ``{signal: tol}`` settling times, as in :func:`rovctl.simulate_batch`.
+    n_runs : int, optional
+        Deprecated alias of `n_samples`.
 
     Returns
     -------
@@ -333,11 +342,12 @@ def sweep(
     Raises
     ------
     ValueError
-        For unknown names, bad values or shapes, ``n_runs < 1``, ``low > high``, a random
-        entry without `n_runs` or `seed`, ``chunk_size < 1``.
+        For unknown names, bad values or shapes, an empty `vary`, ``n_samples < 1``,
+        ``low > high``, a random entry without `n_samples` or `seed`, a negative seed.
     TypeError
-        If `executor` is not an Executor (or one of the names), or `loop_spec` is
-        neither a name nor callable.
+        For values that are not numbers, an `executor` that is not an Executor (or one
+        of the names), a `loop_spec` that is neither a name, a loop nor callable, or one
+        a process pool cannot receive.
 
     Examples
     --------
@@ -349,31 +359,26 @@ def sweep(
     """
     spec = _check_spec(loop_spec)
     grid, rand = _parse_vary(vary)
-    if n_runs is not None:
-        if isinstance(n_runs, bool) or not isinstance(n_runs, (int, np.integer)):
-            raise ValueError(f"n_runs must be an integer >= 1, got {n_runs!r}")
-        if n_runs < 1:
-            raise ValueError(f"n_runs must be >= 1, got {n_runs!r}")
+    samples = _samples(n_samples, n_runs)
+    if seed is not None:
+        seed = V.integer("seed", seed, minimum=0)
     if rand:
-        if n_runs is None:
+        if samples is None:
             raise ValueError(
-                f"n_runs is required with random (low, high) entries {[r[0] for r in rand]}"
+                f"n_samples is required with random (low, high) entries {[r[0] for r in rand]}"
             )
         if seed is None:
             raise ValueError("seed is required with random (low, high) entries")
-    elif n_runs is not None:
+    elif samples is not None:
         raise ValueError(
-            "n_runs applies to random (low, high) entries of vary; a grid alone sets the "
-            "number of runs"
+            "n_samples applies to random (low, high) entries of vary; a grid alone sets "
+            "the number of runs"
         )
-    if isinstance(chunk_size, bool) or not isinstance(chunk_size, (int, np.integer)):
-        raise ValueError(f"chunk_size must be an integer >= 1, got {chunk_size!r}")
-    if chunk_size < 1:
-        raise ValueError(f"chunk_size must be >= 1, got {chunk_size!r}")
+    chunk_size = V.integer("chunk_size", chunk_size, minimum=1)
 
     # Rows: the Cartesian product of the grid entries with the random samples.
-    samples = int(n_runs) if rand else 1
-    shape = [v.size for _, v in grid] + [samples]
+    per_point = samples if rand else 1
+    shape = [v.size for _, v in grid] + [per_point]
     idx = np.indices(shape).reshape(len(shape), -1)
     total = idx.shape[1]
     cols: dict[str, np.ndarray] = {}
@@ -381,37 +386,56 @@ def sweep(
         cols[name] = vals[idx[k]]
     rng = np.random.default_rng(seed)
     for name, (low, high) in rand:
-        cols[name] = rng.uniform(low, high, samples)[idx[-1]]
-    order = list(vary)
-    cols = {str(k): cols[str(k)] for k in order}
+        cols[name] = rng.uniform(low, high, per_point)[idx[-1]]
+    cols = {k: cols[k] for k in vary}
 
     # Validate everything once, here: names, shapes, parameter values (warnings once).
-    loop = _build_loop(spec)
-    plan = _Plan(loop)
-    known = set(plan.loop_params).union(*(b.params for b in plan.blocks))
-    for name in cols:
-        if name not in plan.state_labels and "." not in name and name not in known:
-            raise ValueError(
-                f"vary: {name!r} is neither a state {plan.state_labels} nor a parameter "
-                f"{sorted(known)} (or 'block.parameter') of the loop"
-            )
+    plan = loop_plan(_build_loop(spec))
+    plan.require_order("sweep")
     x0 = {k: v for k, v in cols.items() if k in plan.state_labels}
     params = {k: v for k, v in cols.items() if k not in plan.state_labels}
-    _resolve(plan, total, x0 or None, params or None)
-    _check_settings(plan, t_final, dt, solver, None, 1, True, ("e1", "e2"), "u", settling)
-    run_args = (t_final, dt, solver, bool(metrics_only), dict(settling or {}))
+    try:
+        plan.resolve_params(params or None, batch=True, where="vary")
+    except ValueError as exc:
+        if "unknown parameter" in str(exc):
+            bad = str(exc).split("'")[1]
+            raise ValueError(
+                f"vary: {bad!r} is neither a state {plan.state_labels} nor a parameter of "
+                "the loop (name or 'block.parameter')"
+            ) from None
+        raise
+    st = check_settings(
+        plan, t_final, dt, solver, None, 1, metrics_only, errors, control, settling, total
+    )
+    settings = {
+        "t_final": st.t_final,
+        "dt": st.dt,
+        "solver": solver,
+        "inputs": inputs,
+        "metrics_only": bool(metrics_only),
+        "errors": st.errors,
+        "control": st.control,
+        "settling": dict(st.settling),
+    }
 
-    bounds = [(a, min(a + int(chunk_size), total)) for a in range(0, total, int(chunk_size))]
+    bounds = [(a, min(a + chunk_size, total)) for a in range(0, total, chunk_size)]
     tasks = [
         (
             spec,
             {k: v[a:b] for k, v in x0.items()},
             {k: v[a:b] for k, v in params.items()},
-            *run_args,
+            settings,
         )
         for a, b in bounds
     ]
     pool, close = _executor(executor, len(tasks))
+    try:
+        _check_picklable(spec, pool)
+        if pool is not None and isinstance(pool, ProcessPoolExecutor) and callable(inputs):
+            _check_picklable(inputs, pool)
+    except TypeError:
+        close()
+        raise
     bar = _progress(progress, total)
     results: list[BatchResult | None] = [None] * len(tasks)
     try:
@@ -436,20 +460,28 @@ def sweep(
     outputs = None
     if not metrics_only:
         outputs = np.concatenate([r.outputs for r in results], axis=0)
+    if isinstance(spec, str):
+        loop_name = spec
+    elif isinstance(spec, ct.InputOutputSystem):
+        loop_name = spec.name
+    else:
+        loop_name = getattr(spec, "__qualname__", repr(spec))
     meta = {
-        "loop": spec if isinstance(spec, str) else getattr(spec, "__qualname__", repr(spec)),
-        "t_final": float(t_final),
-        "dt": float(dt),
-        "solver": str(solver),
-        "seed": None if seed is None else int(seed),
+        "loop": loop_name,
+        "t_final": st.t_final,
+        "dt": st.dt,
+        "solver": st.solver,
+        "seed": seed,
         "vary": {
             **{n: {"grid": v.tolist()} for n, v in grid},
             **{n: {"uniform": list(lh)} for n, lh in rand},
         },
     }
+    from .records import MetricTable
+
     result = SweepResult(
         inputs=cols,
-        metrics=metrics,
+        metrics=MetricTable(metrics),
         finite=np.concatenate([r.finite for r in results]),
         nonfinite_time=np.concatenate([r.nonfinite_time for r in results]),
         time=None if metrics_only else results[0].time,
@@ -457,5 +489,5 @@ def sweep(
         output_labels=list(results[0].output_labels),
         meta=meta,
     )
-    _warn_nonfinite(result.finite, result.nonfinite_time, "sweep", stacklevel=2)
+    warn_nonfinite(result.finite, result.nonfinite_time, "sweep", stacklevel=2)
     return result

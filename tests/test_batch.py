@@ -3,7 +3,6 @@
 import math
 import warnings
 
-import control as ct
 import numpy as np
 import pytest
 
@@ -81,7 +80,7 @@ def test_metrics_only_equals_metrics_of_full_series(quiet):
     }
     chat = [rm.chattering_index(t, u[i]) for i in range(4)]
     expect["total_variation_rate"] = np.array([c.total_variation_rate for c in chat])
-    expect["switches_per_second"] = np.array([c.switches_per_second for c in chat])
+    expect["reversals_per_second"] = np.array([c.reversals_per_second for c in chat])
     assert set(lean.metrics) == set(expect)
     for name, want in expect.items():
         np.testing.assert_allclose(lean.metrics[name], want, rtol=1e-12, atol=0, err_msg=name)
@@ -224,8 +223,8 @@ def test_bad_inputs(quiet):
 
     bad("batch axes of different lengths", x0={"plant_theta": [1.0, 2.0]}, params={"b": [1, 2, 3]})
     bad("n_runs = 4", n_runs=4, params={"b": [1.0, 2.0]})
-    bad("n_runs must be >= 1", n_runs=0)
-    bad(r"params\['b'\] must be a scalar or an array of shape \(n_runs,\)", params={"b": [[2.0]]})
+    bad("n_runs must be an integer >= 1", n_runs=0)
+    bad(r"params\['b'\] must be a number or an array of shape \(n_runs,\)", params={"b": [[2.0]]})
     bad(r"x0 must have shape \(n_runs, 4\)", x0=np.zeros((3, 5)))
     bad("x0: unknown state 'theta'", x0={"theta": 1.0})
     bad("unknown parameter 'nope'", params={"nope": 1.0})
@@ -241,11 +240,5 @@ def test_bad_inputs(quiet):
     bad("decimate must be an integer >= 1", decimate=0)
     bad("dt must lie in", dt=1.0)
 
-    user = ct.nlsys(None, lambda t, x, u, p: [0.0], inputs=["theta", "q"], outputs=["d"])
-    user.name = "my_disturbance"
-    odd = rovctl.tracking_loop(rovctl.ntsmc1(), disturbance=user)
-    with pytest.raises(ValueError, match=r"'my_disturbance'.*rovctl\.simulate") as info:
-        rovctl.simulate_batch(odd, 0.01)
-    assert "python-control" in str(info.value)
-    with pytest.raises(ValueError, match="loop must be a rovctl block"):
-        rovctl.simulate_batch(user, 0.01)
+    with pytest.raises(TypeError, match=r"system must be a control"):
+        rovctl.simulate_batch(object(), 0.01)

@@ -49,11 +49,12 @@ def test_lemma_3_1_outside_hypotheses_warns_and_is_not_applicable():
         assert lemma_3_1_bound(4.0, 0.0, 0.5)["evaluates_to"] is None  # 1/0
 
 
-@pytest.mark.parametrize("v0", [-1.0, math.nan, math.inf, "x"])
+@pytest.mark.parametrize("v0", [-1.0, math.nan, math.inf, "x", None])
 def test_lemma_bad_v0(v0):
-    with pytest.raises(ValueError, match="v0"):
+    exc = TypeError if isinstance(v0, str) or v0 is None else ValueError
+    with pytest.raises(exc, match="v0"):
         lemma_3_1_bound(v0, 1.0, 0.5)
-    with pytest.raises(ValueError, match="v0"):
+    with pytest.raises(exc, match="v0"):
         lemma_4_2_bound(v0, 1.0, 1.0, 0.5)
 
 

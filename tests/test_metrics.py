@@ -48,12 +48,12 @@ def test_chattering_index_of_known_signals():
     t = rovctl.fixed_grid(0.0, 2.0, 1e-3)
     smooth = rovctl.chattering_index(t, np.sin(2 * np.pi * t))
     assert abs(smooth.total_variation_rate - 4.0) < 1e-4
-    assert smooth.switches_per_second == pytest.approx(2.0, abs=0.6)
+    assert smooth.reversals_per_second == pytest.approx(2.0, abs=0.6)
     # Alternating +-0.5 every sample: |du| = 1 per step -> 1000 per second.
     sq = rovctl.chattering_index(t, 0.5 * (-1.0) ** np.arange(t.size))
     assert sq.total_variation_rate == pytest.approx(1000.0)
     # 2000 increments alternate in sign: 1999 reversals in 2 s
-    assert sq.switches_per_second == pytest.approx(1999 / 2)
+    assert sq.reversals_per_second == pytest.approx(1999 / 2)
 
 
 def test_chattering_index_bad_cutoff():

@@ -52,7 +52,7 @@ def oscillator(t, y):
 
 def simulate(method, fun, t0, t1, y0, h, **kwargs):
     grid = fixed_grid(t0, t1, h)
-    sol = solve_ivp(fun, (t0, t1), y0, method=method, t_eval=grid, step=h, **kwargs)
+    sol = solve_ivp(fun, (t0, t1), y0, method=method, t_eval=grid, dt=h, **kwargs)
     return grid, sol
 
 
@@ -76,7 +76,7 @@ def test_tableau_attributes(method):
 @pytest.mark.parametrize("method", ALL)
 @pytest.mark.parametrize(("lam", "h"), [(-2.0, 0.1), (1.5, 0.2), (-0.7, 1.0)])
 def test_one_step_matches_stability_polynomial(method, lam, h):
-    solver = method(lambda t, y: lam * y, 0.0, [1.0], 10.0, step=h)
+    solver = method(lambda t, y: lam * y, 0.0, [1.0], 10.0, dt=h)
     assert solver.step() is None
     z = lam * h
     expected = sum(c * z**k for k, c in enumerate(STABILITY[method]))
@@ -133,7 +133,7 @@ def test_solve_ivp_returns_exact_grid_and_state(method):
     assert sol.nfev == method.n_stages * n_steps + 1
     assert sol.njev == 0 and sol.nlu == 0
 
-    solver = method(oscillator, 0.0, [1.0, 0.0], 1.0, step=0.01)
+    solver = method(oscillator, 0.0, [1.0, 0.0], 1.0, dt=0.01)
     states = [solver.y]
     while solver.status == "running":
         solver.step()
@@ -145,7 +145,7 @@ def test_solve_ivp_returns_exact_grid_and_state(method):
 
 @pytest.mark.parametrize("method", ALL)
 def test_dense_output_exact_at_step_ends(method):
-    solver = method(oscillator, 0.0, [1.0, 0.0], 1.0, step=0.3)
+    solver = method(oscillator, 0.0, [1.0, 0.0], 1.0, dt=0.3)
     solver.step()
     solver.step()
     y_old, y_new = solver.dense_output().y_old, solver.y
@@ -173,7 +173,7 @@ def test_dense_output_interior_error_order(method):
     t0 = 0.3
     errors = []
     for h in [0.2 / 2**k for k in range(4)]:
-        solver = method(oscillator, t0, [np.cos(t0), -np.sin(t0)], 1.0, step=h)
+        solver = method(oscillator, t0, [np.cos(t0), -np.sin(t0)], 1.0, dt=h)
         solver.step()
         mid = t0 + 0.5 * h
         errors.append(np.max(np.abs(solver.dense_output()(mid) - [np.cos(mid), -np.sin(mid)])))
@@ -203,17 +203,17 @@ def test_fixed_grid_short_last_step_and_negative_direction():
 
 @pytest.mark.parametrize("method", ALL)
 def test_t0_equals_t_bound(method):
-    sol = solve_ivp(forced_decay, (1.0, 1.0), [2.0], method=method, step=0.1)
+    sol = solve_ivp(forced_decay, (1.0, 1.0), [2.0], method=method, dt=0.1)
     assert sol.status == 0
     assert np.array_equal(sol.t, [1.0, 1.0])
     assert np.array_equal(sol.y, [[2.0, 2.0]])
     assert sol.nfev == 1
     # With t_eval, scipy itself (any method) returns no points for an empty span.
-    sol = solve_ivp(forced_decay, (1.0, 1.0), [2.0], method=method, t_eval=[1.0], step=0.1)
+    sol = solve_ivp(forced_decay, (1.0, 1.0), [2.0], method=method, t_eval=[1.0], dt=0.1)
     ref = solve_ivp(forced_decay, (1.0, 1.0), [2.0], method="RK45", t_eval=[1.0])
     assert sol.status == ref.status == 0
     assert np.array_equal(sol.t, ref.t)
-    solver = method(forced_decay, 1.0, [2.0], 1.0, step=0.1)
+    solver = method(forced_decay, 1.0, [2.0], 1.0, dt=0.1)
     solver.step()
     assert solver.status == "finished"
     assert np.array_equal(solver.dense_output()(1.0), [2.0])
@@ -223,7 +223,7 @@ def test_t0_equals_t_bound(method):
 def test_short_last_step_lands_on_t_bound(method):
     grid, sol = simulate(method, forced_decay, 0.0, 1.0, [1.0], 0.3)
     assert np.array_equal(sol.t, grid) and sol.t[-1] == 1.0
-    solver = method(forced_decay, 0.0, [1.0], 1.0, step=0.3)
+    solver = method(forced_decay, 0.0, [1.0], 1.0, dt=0.3)
     while solver.status == "running":
         solver.step()
     assert solver.t == 1.0
@@ -251,43 +251,104 @@ def test_negative_direction(method):
 # ---------------------------------------------------------------- bad input
 
 
-@pytest.mark.parametrize("step", [None, 0.0, -1e-3, math.nan, math.inf, 2.0, "abc"])
+@pytest.mark.parametrize("step", [None, 0.0, -1e-3, math.nan, math.inf, 2.0])
 def test_bad_step(step):
-    with pytest.raises(ValueError, match="step"):
-        ODE4(forced_decay, 0.0, [1.0], 1.0, step=step)
-    with pytest.raises(ValueError, match="step"):
-        solve_ivp(forced_decay, (0.0, 1.0), [1.0], method=ODE4, step=step)
+    with pytest.raises(ValueError, match="dt"):
+        ODE4(forced_decay, 0.0, [1.0], 1.0, dt=step)
+    with pytest.raises(ValueError, match="dt"):
+        solve_ivp(forced_decay, (0.0, 1.0), [1.0], method=ODE4, dt=step)
     if step is not None:
-        with pytest.raises(ValueError, match="step"):
+        with pytest.raises(ValueError, match="dt"):
             fixed_grid(0.0, 1.0, step)
 
 
+@pytest.mark.parametrize("step", ["abc", "1e-3", True, 1j])
+def test_step_that_is_not_a_number_is_a_type_error(step):
+    with pytest.raises(TypeError, match="dt must be a real number"):
+        ODE4(forced_decay, 0.0, [1.0], 1.0, dt=step)
+    with pytest.raises(TypeError, match="dt must be a real number"):
+        fixed_grid(0.0, 1.0, step)
+
+
+def test_deprecated_step_keyword_still_works():
+    with pytest.warns(DeprecationWarning, match="'step' is deprecated; use 'dt'"):
+        sol = solve_ivp(forced_decay, (0.0, 1.0), [1.0], method=ODE4, step=0.25)
+    ref = solve_ivp(forced_decay, (0.0, 1.0), [1.0], method=ODE4, dt=0.25)
+    np.testing.assert_array_equal(sol.y, ref.y)
+    with pytest.warns(DeprecationWarning):
+        np.testing.assert_array_equal(fixed_grid(0.0, 1.0, step=0.25), fixed_grid(0.0, 1.0, 0.25))
+    with pytest.raises(TypeError, match="give the step once"):
+        fixed_grid(0.0, 1.0, 0.25, step=0.25)
+
+
 def test_step_missing():
-    with pytest.raises(ValueError, match="step"):
+    with pytest.raises(ValueError, match="dt is required"):
         solve_ivp(forced_decay, (0.0, 1.0), [1.0], method=ODE4)
 
 
 def test_step_larger_than_horizon_names_range():
-    with pytest.raises(ValueError, match=r"step.*\(0, \|t_bound - t0\|\]"):
+    with pytest.raises(ValueError, match=r"dt.*\(0, \|t_bound - t0\|\]"):
         fixed_grid(0.0, -1.0, 1.5)
+
+
+@pytest.mark.parametrize(("t0", "t1", "h"), [(0.0, 1.0, 0.25), (0.0, 1.0, 0.3), (2.0, -1.0, 0.7)])
+def test_lazy_grid_equals_the_array(t0, t1, h):
+    from rovctl.solvers import FixedGrid
+
+    g = FixedGrid(t0, t1, h)
+    arr = fixed_grid(t0, t1, h)
+    assert len(g) == arr.size
+    assert [g.time(k) for k in range(len(g))] == arr.tolist()
+    # a horizon of 1e5 s at 1 ms is 1e8 + 1 points, known without building them
+    big = FixedGrid(0.0, 1e5, 1e-3)
+    assert len(big) == 100_000_001 and big.time(len(big) - 1) == 1e5
+
+
+def test_rk_step_is_the_solver_step():
+    # One ODE4 step through the solver equals rk_step on the same tableau, bit for bit,
+    # and is the stability polynomial of y' = lam y to rounding.
+    from rovctl.solvers import rk_step
+
+    lam, h = -1.3, 0.2
+    solver = ODE4(lambda t, y: lam * y, 0.0, [1.0, 2.0], 1.0, dt=h)
+    solver.step()
+
+    def f(t, y, k):
+        k[...] = lam * y
+
+    y = np.array([1.0, 2.0])
+    K = np.empty((4, 2))
+    K[0] = lam * y
+    out = rk_step(f, 0.0, h, y, K, ODE4.tableau, np.empty(2), np.empty(2), np.empty(2))
+    np.testing.assert_array_equal(out, solver.y)
+    z = lam * h
+    np.testing.assert_allclose(out, y * sum(c * z**k for k, c in enumerate(STABILITY[ODE4])))
 
 
 def test_complex_y0_rejected():
     with pytest.raises(ValueError, match="real"):
-        ODE4(lambda t, y: y, 0.0, [1.0 + 1.0j], 1.0, step=0.1)
+        ODE4(lambda t, y: y, 0.0, [1.0 + 1.0j], 1.0, dt=0.1)
 
 
 def test_extraneous_kwargs_warn():
     with pytest.warns(UserWarning, match="`rtol`, `max_step`"):
-        solve_ivp(forced_decay, (0.0, 1.0), [1.0], method=ODE4, step=0.1, rtol=1e-3, max_step=1)
+        solve_ivp(forced_decay, (0.0, 1.0), [1.0], method=ODE4, dt=0.1, rtol=1e-3, max_step=1)
     with warnings.catch_warnings():
         warnings.simplefilter("error")
-        solve_ivp(forced_decay, (0.0, 1.0), [1.0], method=ODE4, step=0.1)
+        solve_ivp(forced_decay, (0.0, 1.0), [1.0], method=ODE4, dt=0.1)
 
 
 def test_base_class_without_tableau():
     with pytest.raises(TypeError):
-        FixedStepSolver(forced_decay, 0.0, [1.0], 1.0, step=0.1)
+        FixedStepSolver(forced_decay, 0.0, [1.0], 1.0, dt=0.1)
+    with pytest.raises(TypeError, match="inconsistent Butcher tableau"):
+
+        class Bad(FixedStepSolver):
+            order = 1
+            n_stages = 1
+            A = np.array([[1.0]])  # not strictly lower triangular: implicit
+            B = np.array([1.0])
+            C = np.array([0.0])
 
 
 def test_get_solver():
@@ -295,7 +356,7 @@ def test_get_solver():
         assert get_solver(name) is cls
     assert get_solver(ODE3) is ODE3
     assert get_solver(RK45) is RK45
-    for bad in ["ode6", "RK45", 4, ODE4(forced_decay, 0.0, [1.0], 1.0, step=0.1), float]:
+    for bad in ["ode6", "RK45", 4, ODE4(forced_decay, 0.0, [1.0], 1.0, dt=0.1), float]:
         with pytest.raises(ValueError, match="solver must be one of 'ode1'"):
             get_solver(bad)
     assert issubclass(get_solver("ode2"), OdeSolver)
@@ -346,7 +407,7 @@ def test_input_output_response_closed_loop():
             r * np.ones_like(T),
             [0.0, 0.0],
             solve_ivp_method=ODE4,
-            solve_ivp_kwargs={"step": h},
+            solve_ivp_kwargs={"dt": h},
         )
         assert np.array_equal(resp.time, T)
         p = r * (1.0 - np.exp(-T) * (np.cos(wd * T) + np.sin(wd * T) / wd))

@@ -14,7 +14,7 @@ from rovctl.cli import main
 from rovctl.thesis import thesis_loop
 
 VARY = {"plant_theta": (3.0, 6.0), "plant.b": (1.6, 2.4), "k": [0.5, 1.5]}
-KW = dict(vary=VARY, n_runs=6, seed=11, t_final=1.0, dt=2e-3)
+KW = dict(vary=VARY, n_samples=6, seed=11, t_final=1.0, dt=2e-3)
 
 
 def mismatch_loop():
@@ -118,20 +118,20 @@ def test_progress_bar(capsys, quiet):
 
 def test_bad_inputs(quiet):
     def bad(exc, match, spec="ntsmc1", **kw):
-        args = dict(vary={"b": (1.0, 2.0)}, n_runs=2, seed=0, t_final=0.1, dt=1e-2)
+        args = dict(vary={"b": (1.0, 2.0)}, n_samples=2, seed=0, t_final=0.1, dt=1e-2)
         args.update(kw)
         with pytest.raises(exc, match=match):
             rovctl.sweep(spec, **args)
 
-    bad(ValueError, "n_runs must be >= 1", n_runs=0)
+    bad(ValueError, "n_samples must be an integer >= 1", n_samples=0)
     bad(ValueError, r"low = 3 > high = 1", vary={"b": (3.0, 1.0)})
     bad(ValueError, "seed is required", seed=None)
-    bad(ValueError, "n_runs is required", n_runs=None)
-    bad(ValueError, "n_runs applies to random", vary={"b": [1.0, 2.0]})
-    bad(ValueError, r"vary\['b'\]: the grid is empty", vary={"b": []}, n_runs=None)
+    bad(ValueError, "n_samples is required", n_samples=None)
+    bad(ValueError, "n_samples applies to random", vary={"b": [1.0, 2.0]})
+    bad(ValueError, r"vary\['b'\]: the grid is empty", vary={"b": []}, n_samples=None)
     bad(ValueError, "'zz' is neither a state", vary={"zz": (0.0, 1.0)})
-    bad(ValueError, "b must be nonzero", vary={"b": [0.0, 1.0]}, n_runs=None)
-    bad(ValueError, "chunk_size must be >= 1", chunk_size=0)
+    bad(ValueError, "b must be nonzero", vary={"b": [0.0, 1.0]}, n_samples=None)
+    bad(ValueError, "chunk_size must be an integer >= 1", chunk_size=0)
     bad(ValueError, "loop_spec must be a design name", spec="pid")
     bad(TypeError, "loop_spec must be", spec=42)
     bad(TypeError, "executor must be", executor=object())
@@ -155,7 +155,7 @@ def test_cli_sweep_json_csv_and_errors(capsys, quiet):
     for argv, msg in [
         (["sweep", "ntsmc1", "--vary", "b=3:1", "--runs", "2", "--seed", "1"], "low = 3"),
         (["sweep", "ntsmc1", "--vary", "b", "--runs", "2"], "--vary must look like"),
-        (["sweep", "ntsmc1", "--vary", "b=1:2", "--runs", "0", "--seed", "1"], "n_runs"),
+        (["sweep", "ntsmc1", "--vary", "b=1:2", "--runs", "0", "--seed", "1"], "n_samples"),
         (["sweep", "ntsmc1", "--vary", "b=1:x", "--runs", "2", "--seed", "1"], "numbers"),
         (["sweep", "ntsmc1", "--vary", "b=1,2", "--executor", "threads"], "invalid choice"),
     ]:

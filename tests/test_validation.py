@@ -10,10 +10,17 @@ import rovctl
 from rovctl.thesis import thesis_loop
 
 
-@pytest.mark.parametrize("value", [math.nan, math.inf, -math.inf, "x"])
+@pytest.mark.parametrize("value", [math.nan, math.inf, -math.inf])
 @pytest.mark.parametrize("name", ["a1", "a2", "b"])
 def test_plant_nonfinite(name, value):
     with pytest.raises(ValueError, match=name):
+        rovctl.rov_pitch_plant(**{name: value})
+
+
+@pytest.mark.parametrize("value", ["1", None, True, 1j, [1.0]])
+@pytest.mark.parametrize("name", ["a1", "a2", "b"])
+def test_plant_value_that_is_not_a_number_is_a_type_error(name, value):
+    with pytest.raises(TypeError, match=f"{name} must be a real number"):
         rovctl.rov_pitch_plant(**{name: value})
 
 
