@@ -4,7 +4,7 @@ Measured in one run, on the NTSMC1 thesis loop (``thesis_loop("ntsmc1")``, 20 s,
 ODE4):
 
 (a) one plain python-control run: ``ct.input_output_response(loop, T, 0, X0,
-    solve_ivp_method=ODE4, solve_ivp_kwargs={"step": 1e-3})``;
+    solve_ivp_method=ODE4, solve_ivp_kwargs={"dt": 1e-3})``;
 (b) ``simulate_batch`` of 1000 runs, metrics only: cost per run and the ratio to (a)
     (target: per-run cost <= (a) / 600; a compiled RK4 of this system takes about
     9 ms per run on the reference machine, so <= 18 ms per run is the second target);
@@ -47,7 +47,7 @@ def io_response_run():
     X0 = rovctl.default_initial_state(loop)
     t0 = time.perf_counter()
     resp = ct.input_output_response(
-        loop, T, 0.0, X0, solve_ivp_method=rovctl.ODE4, solve_ivp_kwargs={"step": DT}
+        loop, T, 0.0, X0, solve_ivp_method=rovctl.ODE4, solve_ivp_kwargs={"dt": DT}
     )
     return time.perf_counter() - t0, resp
 

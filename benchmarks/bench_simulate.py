@@ -53,7 +53,7 @@ def main():
     loop = thesis_loop("ntsmc1")
     cases = {
         "python-control, 2 trivial blocks": lambda: ct.input_output_response(
-            base, T, 0.0, [1.0, 0.0], solve_ivp_method=rovctl.ODE4, solve_ivp_kwargs={"step": DT}
+            base, T, 0.0, [1.0, 0.0], solve_ivp_method=rovctl.ODE4, solve_ivp_kwargs={"dt": DT}
         ),
         "rovctl.simulate NTSMC1 loop": lambda: rovctl.simulate(loop, T_FINAL, dt=DT),
         "rovctl.simulate NTSMC1 loop, fused=False": lambda: rovctl.simulate(

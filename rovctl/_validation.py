@@ -23,7 +23,17 @@ import numpy as np
 
 
 class SimulationError(RuntimeError):
-    """A simulated state or signal became non-finite; the message names the time."""
+    """A simulated state or signal became non-finite; the message names the time.
+
+    Attributes
+    ----------
+    time : float or None
+        Time of the first non-finite value, s (None when unknown).
+    """
+
+    def __init__(self, message: str, time: float | None = None) -> None:
+        super().__init__(message)
+        self.time = time
 
 
 class FeedthroughError(RuntimeError):
@@ -90,7 +100,9 @@ def nonfinite_error(exc: BaseException, t, x, u) -> SimulationError | None:
 def overflow(t, x) -> SimulationError:
     """Return the error for a non-finite evaluation of a block at time ``t``."""
     vals = ", ".join(f"{float(v):.10g}" for v in np.ravel(np.asarray(x, dtype=float)))
-    return SimulationError(f"non-finite state at t = {float(t):.6g} s (overflow): x = [{vals}]")
+    return SimulationError(
+        f"non-finite state at t = {float(t):.6g} s (overflow): x = [{vals}]", time=float(t)
+    )
 
 
 def number(name: str, value) -> float:

@@ -23,7 +23,6 @@ metrics-only batch keeps no time series and its memory does not grow with the ho
 from __future__ import annotations
 
 import math
-import sys
 import warnings
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
@@ -34,6 +33,7 @@ import numpy as np
 from . import _validation as V
 from .inputs import ExternalInputs
 from .plan import LoopPlan, loop_plan
+from .progress import progress_bar
 from .recorder import Recorder
 from .records import RunTable
 from .settings import check_horizon, check_memory, fixed_step_tableau
@@ -236,18 +236,6 @@ def _compact(good, y, K, Y, blk_params, arrays):
     return y, K, np.empty_like(y), np.empty_like(y), np.empty_like(y), Y
 
 
-def _progress(progress, total: int, desc: str):
-    show = sys.stderr.isatty() if progress is None else bool(progress)
-    if not show:
-        return None
-    from tqdm import tqdm
-
-    # Automatic progress appears only for runs that last more than a couple of seconds.
-    return tqdm(
-        total=total, unit="step", desc=desc, file=sys.stderr, delay=2.0 if progress is None else 0
-    )
-
-
 def _integrate(rhs, ctx, X0, blk_params, grid, tableau, ext, rec, bar) -> None:
     ns, n = X0.shape
     arrays = [
@@ -369,7 +357,7 @@ def run_batch(
         control=st.control,
         settling=st.settling,
     )
-    bar = _progress(progress, grid.n_points, where)
+    bar = progress_bar(progress, grid.n_points, where, "step", delay=2.0)
     try:
         with np.errstate(all="ignore"):
             _integrate(rhs, ctx, X0, blk_params, grid, st.tableau, ext, rec, bar)

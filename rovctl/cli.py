@@ -11,11 +11,11 @@ import argparse
 import csv
 import io
 import json
+import os
+import re
 import sys
 import warnings
 from collections.abc import Sequence
-
-from .simulation import SimulationError
 
 REPRODUCTIONS = ("table-5.1", "observer", "output-feedback")
 DESIGN_NAMES = ("ntsmc1", "ntsmc2", "antsmc1", "antsmc2")
@@ -28,6 +28,56 @@ class _UsageError(Exception):
 class _Parser(argparse.ArgumentParser):
     def error(self, message):  # one line, exit code 2, no usage dump
         raise _UsageError(message)
+
+
+# Options that take a value which may be a negative number ("--x0 -1,2").
+_VALUE_OPTIONS = (
+    "--x0",
+    "--param",
+    "--vary",
+    "--range",
+    "--t-final",
+    "--dt",
+    "--tol",
+    "--seed",
+    "--runs",
+)
+_NEGATIVE = re.compile(r"^-(\d|\.\d|inf|nan)", re.IGNORECASE)
+
+
+def _join_negative_values(argv: Sequence[str]) -> list[str]:
+    """Write ``--opt -1,2`` as ``--opt=-1,2`` so that argparse takes it as a value."""
+    out: list[str] = []
+    args = list(argv)
+    i = 0
+    while i < len(args):
+        a = args[i]
+        if a in _VALUE_OPTIONS and i + 1 < len(args) and _NEGATIVE.match(args[i + 1]):
+            out.append(f"{a}={args[i + 1]}")
+            i += 2
+            continue
+        out.append(a)
+        i += 1
+    return out
+
+
+def _plots_dir(path: str | None) -> str | None:
+    """Check (and create) a --plots directory before any computation."""
+    if path is None:
+        return None
+    if os.path.exists(path) and not os.path.isdir(path):
+        raise ValueError(f"--plots {path!r} is a file, not a directory")
+    try:
+        os.makedirs(path, exist_ok=True)
+    except OSError as exc:
+        raise ValueError(f"--plots {path!r} cannot be created: {exc.strerror}") from None
+    if not os.access(path, os.W_OK):
+        raise ValueError(f"--plots {path!r} is not writable")
+    return path
+
+
+def _progress(args) -> bool | None:
+    return False if getattr(args, "quiet", False) else None
 
 
 def _parse_param(text: str) -> tuple[str, float]:
@@ -62,10 +112,10 @@ def _format_table_5_1(results: dict) -> str:
     lines.append("")
     lines.append("columns per design: thesis, measured, relative difference")
     for d, r in results.items():
-        verdict = "within" if r["within_tolerance"] else "OUTSIDE"
+        verdict = "within" if r["within_rtol"] else "OUTSIDE"
         lines.append(
             f"{d}: max |rel diff| {100 * r['max_rel_diff']:.4f} % ({verdict} the required "
-            f"{100 * r['tolerance']:g} %)"
+            f"{100 * r['rtol']:g} %)"
         )
     lines.append("")
     lines.append("Chattering index of u (measured; Table 5.2 states it qualitatively)")
@@ -91,7 +141,7 @@ def _format_observer(results: dict) -> str:
         for sig in ("x", "v"):
             m = r[sig]
             lines.append(
-                f"{obs:<30}{sig:<8}{r['tolerance'][sig]:>8g}{_fmt(m['settled_at'], '.3f'):>16}"
+                f"{obs:<30}{sig:<8}{r['tol'][sig]:>8g}{_fmt(m['settled_at'], '.3f'):>16}"
                 f"{m['tail_max_abs_error']:>16.3e}"
             )
     lines.append("")
@@ -138,6 +188,8 @@ def _format_output_feedback(results: dict) -> str:
 def _cmd_reproduce(args) -> int:
     from .thesis import CRITERIA, reproduce_table_5_1
 
+    _plots_dir(args.plots)
+    progress = _progress(args)
     which = REPRODUCTIONS if args.what == "all" else (args.what,)
     payload, texts = {}, []
     table = None
@@ -145,7 +197,7 @@ def _cmd_reproduce(args) -> int:
         if name == "observer":
             from .observer_cases import reproduce_observer
 
-            results = reproduce_observer()
+            results = reproduce_observer(progress=progress)
             payload[name] = {
                 obs: {k: r[k] for k in ("x", "v", "bounds_s")} for obs, r in results.items()
             }
@@ -159,11 +211,11 @@ def _cmd_reproduce(args) -> int:
         if name == "output-feedback":
             from .observer_cases import reproduce_output_feedback
 
-            results = reproduce_output_feedback(state_feedback=table)
+            results = reproduce_output_feedback(state_feedback=table, progress=progress)
             payload[name] = results
             texts.append(_format_output_feedback(results))
         if name == "table-5.1":
-            results = table = reproduce_table_5_1()
+            results = table = reproduce_table_5_1(progress=progress)
             payload[name] = {
                 d: {c: r["measured"][c] for c in CRITERIA} for d, r in results.items()
             }
@@ -240,13 +292,14 @@ def _cmd_sweep(args) -> int:
     result = sweep(
         args.design,
         vary=vary,
-        n_runs=args.runs,
+        n_samples=args.runs,
         seed=args.seed,
         t_final=args.t_final,
         dt=args.dt,
         solver=args.solver,
         chunk_size=args.chunk_size,
         executor=args.executor,
+        progress=_progress(args),
     )
     sys.stdout.write(result.to_json() + "\n" if args.format == "json" else result.to_csv())
     return 0
@@ -280,6 +333,7 @@ def _parse_range(text: str) -> tuple[str, tuple[float, float]]:
 def _cmd_audit(args) -> int:
     from .audit import audit
 
+    _plots_dir(args.plots)
     ranges = dict(_parse_range(r) for r in args.range) if args.range else None
     res = audit(
         args.design,
@@ -289,6 +343,7 @@ def _cmd_audit(args) -> int:
         t_final=args.t_final,
         dt=args.dt,
         tol=args.tol,
+        progress=_progress(args),
     )
     texts = [json.dumps(res.as_dict()) if args.format == "json" else res.format_text()]
     if args.plots:
@@ -310,6 +365,7 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("what", nargs="?", default="all", choices=("all", *REPRODUCTIONS))
     r.add_argument("--format", choices=("text", "json"), default="text")
     r.add_argument("--plots", metavar="DIR", help="write the figures as PNG into DIR")
+    r.add_argument("--quiet", action="store_true", help="no progress bar on stderr")
     r.set_defaults(func=_cmd_reproduce)
 
     s = sub.add_parser("simulate", help="simulate one design on the thesis case")
@@ -346,6 +402,7 @@ def build_parser() -> argparse.ArgumentParser:
     w.add_argument("--dt", type=float, default=1e-3, help="step, s (default 1e-3)")
     w.add_argument("--solver", default="ode4", help="ode1 ... ode5 (default ode4)")
     w.add_argument("--format", choices=("json", "csv"), default="json")
+    w.add_argument("--quiet", action="store_true", help="no progress bar on stderr")
     w.set_defaults(func=_cmd_sweep)
 
     b = sub.add_parser("bounds", help="every settling-time bound of one run beside its measure")
@@ -375,13 +432,15 @@ def build_parser() -> argparse.ArgumentParser:
         action="append",
         metavar="NAME=LOW:HIGH",
         help="uniform draw replacing the design's default ranges, repeatable "
-        "(NAME: theta, q, theta_hat, ..., or a parameter such as a1, c1, controller.k)",
+        "(NAME: a state label such as plant_theta, observer_q_hat, or a parameter such as "
+        "a1, c1, controller.k)",
     )
     a.add_argument("--tol", type=float, help="settling band for every signal (default per design)")
     a.add_argument("--t-final", type=float, help="horizon, s (default per design)")
     a.add_argument("--dt", type=float, help="step, s (default per design)")
     a.add_argument("--format", choices=("text", "json"), default="text")
     a.add_argument("--plots", metavar="DIR", help="write the scatter and envelope PNGs into DIR")
+    a.add_argument("--quiet", action="store_true", help="no progress bar on stderr")
     a.set_defaults(func=_cmd_audit)
     return p
 
@@ -397,11 +456,13 @@ def main(argv: Sequence[str] | None = None) -> int:
     Returns
     -------
     int
-        0 on success, 2 on bad input or a failed simulation.
+        0 on success, 2 on bad input or a failed simulation (one line on stderr, no
+        traceback), 130 when interrupted.
     """
     parser = build_parser()
+    argv = sys.argv[1:] if argv is None else argv
     try:
-        args = parser.parse_args(argv)
+        args = parser.parse_args(_join_negative_values(argv))
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always")
             code = args.func(args)
@@ -415,8 +476,15 @@ def main(argv: Sequence[str] | None = None) -> int:
     except _UsageError as exc:
         print(f"rovctl: error: {exc}", file=sys.stderr)
         return 2
-    except (ValueError, SimulationError) as exc:
-        print(f"rovctl: error: {str(exc).splitlines()[0]}", file=sys.stderr)
+    except KeyboardInterrupt:
+        print("rovctl: interrupted", file=sys.stderr)
+        return 130
+    except MemoryError:
+        print("rovctl: error: out of memory; shorten --t-final or raise --dt", file=sys.stderr)
+        return 2
+    except Exception as exc:  # every failure is one line and exit code 2 (no traceback)
+        text = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+        print(f"rovctl: error: {text}", file=sys.stderr)
         return 2
 
 

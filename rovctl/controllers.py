@@ -19,6 +19,8 @@ simulation, batch evaluation, tests) calls these same functions.
 
 from __future__ import annotations
 
+import inspect
+import warnings
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
@@ -26,7 +28,15 @@ from . import _validation as V
 from ._block import Block, signal_names
 from ._math import sigpow
 
-__all__ = ["CONTROLLERS", "antsmc1", "antsmc2", "controller", "ntsmc1", "ntsmc2"]
+__all__ = [
+    "CONTROLLERS",
+    "ControllerDesign",
+    "antsmc1",
+    "antsmc2",
+    "controller",
+    "ntsmc1",
+    "ntsmc2",
+]
 
 
 # --- the equations, one definition each --------------------------------------------------
@@ -98,26 +108,47 @@ def p_abs_rate(theta, q, qdot, m):
 
 
 @dataclass(frozen=True)
-class _Design:
+class ControllerDesign:
+    """What a controller design is: its surface, reaching law, theorem and equations.
+
+    Attributes
+    ----------
+    name : str
+        Display name (``'NTSMC1'``).
+    theorem : str
+        The thesis's theorem (``'Theorem 1'``).
+    surface : {'integral', 'derivative'}
+        Sliding surface (3.6 or 3.16).
+    adaptive : bool
+        Adaptive switching gain (ANTSMC1/2).
+    eqs : str
+        Equation numbers.
+    """
+
     name: str
     theorem: str
-    surface: str  # "integral" or "derivative"
+    surface: str
     adaptive: bool
     eqs: str
 
+    @property
+    def key(self) -> str:
+        """Lower-case name, the key of :data:`CONTROLLERS`."""
+        return self.name.lower()
+
 
 CONTROLLERS = {
-    "ntsmc1": _Design("NTSMC1", "Theorem 1", "integral", False, "3.6-3.7"),
-    "ntsmc2": _Design("NTSMC2", "Theorem 2", "derivative", False, "3.16-3.17"),
-    "antsmc1": _Design("ANTSMC1", "Theorem 3", "integral", True, "3.28-3.30"),
-    "antsmc2": _Design("ANTSMC2", "Theorem 4", "derivative", True, "3.46-3.48"),
+    "ntsmc1": ControllerDesign("NTSMC1", "Theorem 1", "integral", False, "3.6-3.7"),
+    "ntsmc2": ControllerDesign("NTSMC2", "Theorem 2", "derivative", False, "3.16-3.17"),
+    "antsmc1": ControllerDesign("ANTSMC1", "Theorem 3", "integral", True, "3.28-3.30"),
+    "antsmc2": ControllerDesign("ANTSMC2", "Theorem 4", "derivative", True, "3.46-3.48"),
 }
-"""The four designs by name: surface type, reaching law, theorem and equations."""
+"""The four designs by name (:class:`ControllerDesign`): surface, reaching law, theorem."""
 
 _BASE_INPUTS = ["theta", "q", "theta_d", "q_d", "qdot_d"]
 
 
-def _validator(design: _Design) -> Callable:
+def _validator(design: ControllerDesign) -> Callable:
     th = f"{design.theorem} ({design.name})"
 
     def validate(p):
@@ -152,6 +183,13 @@ def _validator(design: _Design) -> Callable:
     return validate
 
 
+def _called_by_factory() -> bool:
+    # controller() called from ntsmc1() ... antsmc2(): warn at their caller.
+    frame = inspect.currentframe()
+    caller = frame.f_back.f_back if frame and frame.f_back else None
+    return caller is not None and caller.f_code.co_name in CONTROLLERS
+
+
 def controller(
     design: str,
     *,
@@ -164,13 +202,15 @@ def controller(
     alpha2: float = 9 / 7,
     alpha3: float | None = None,
     alpha4: float = 9 / 7,
-    eta: float = 0.3,
+    eta1: float | None = None,
+    eta2: float | None = None,
     r: float = 0.5,
     h_hat0: float | None = None,
     name: str = "controller",
     inputs: Sequence[str] | None = None,
     outputs: Sequence[str] | None = None,
     states: Sequence[str] | None = None,
+    eta: float | None = None,
 ) -> Block:
     r"""Create any of the four controllers by name; see :func:`ntsmc1` and siblings.
 
@@ -193,9 +233,13 @@ def controller(
         for values > 1; smaller values warn (:class:`rovctl.TheoremConditionWarning`).
     alpha2, alpha4 : float, default 9/7
         Exponents :math:`\alpha_2, \alpha_4`, >= 0; the theorems ask for (1, 2).
-    eta : float, default 0.3
-        Switching gain :math:`\eta_1` (NTSMC1) or :math:`\eta_2` (NTSMC2), >= 0; stored
-        as parameter ``eta1`` or ``eta2``. Unused by the adaptive designs.
+    eta1 : float, optional
+        Switching gain :math:`\eta_1` of NTSMC1 (eq. 3.7), >= 0; default 0.3 (eq. 5.1).
+        Parameter ``eta1``.
+    eta2 : float, optional
+        Switching gain :math:`\eta_2` of NTSMC2 (eq. 3.17), >= 0; default 0.3 (eq. 5.1).
+        Parameter ``eta2``. Giving the other design's gain is a ``ValueError``; the
+        adaptive designs have neither.
     r : float, default 0.5
         Adaptation gain of eqs. 3.30/3.48 (adaptive designs only), >= 0; the theorems
         ask for 0 < r < 1.
@@ -208,11 +252,26 @@ def controller(
         System name.
     inputs, outputs, states : list of str, optional
         Overrides of the signal names listed in :func:`ntsmc1`.
+    eta : float, optional
+        Deprecated alias of the design's `eta1` / `eta2`.
 
     Returns
     -------
     Block
         A :class:`control.NonlinearIOSystem`.
+
+    Raises
+    ------
+    TypeError
+        For a gain that is not a number.
+    ValueError
+        For an unknown design, impossible gains (negative, non-finite, ``b_hat = 0``,
+        ``beta`` outside (0, 1)), or a switching gain of the other design.
+
+    Warns
+    -----
+    TheoremConditionWarning
+        For values the design's theorem excludes (``alpha_(2i-1) <= 1``, ...).
     """
     key = str(design).lower()
     if key not in CONTROLLERS:
@@ -220,6 +279,21 @@ def controller(
     d = CONTROLLERS[key]
     integral = d.surface == "integral"
     default_alpha = 0.6 if integral else 10.0
+    own, other = ("eta1", "eta2") if integral else ("eta2", "eta1")
+    given = {"eta1": eta1, "eta2": eta2}
+    if eta is not None:
+        warnings.warn(
+            f"controller(eta=...) is deprecated; use {own}= (the switching gain of {d.name})",
+            DeprecationWarning,
+            stacklevel=3 if _called_by_factory() else 2,
+        )
+        if given[own] is not None:
+            raise TypeError(f"give the switching gain once, as {own} (eta is its alias)")
+        given[own] = eta
+    if d.adaptive and (eta1 is not None or eta2 is not None or eta is not None):
+        raise ValueError(f"{d.name} has no switching gain eta1/eta2 (its gain adapts: r, h_hat0)")
+    if not d.adaptive and given[other] is not None:
+        raise ValueError(f"{other} is not a parameter of {d.name}; its switching gain is {own}")
     params = {
         "a1_hat": a1_hat,
         "a2_hat": a2_hat,
@@ -235,11 +309,12 @@ def controller(
         params["r"] = r
         if h_hat0 is None:
             h_hat0 = 1.0 if integral else 10.0
-        V.positive("h_hat0", h_hat0, strict=False)
+        h_hat0 = V.positive("h_hat0", h_hat0, strict=False)
     else:
-        params["eta1" if integral else "eta2"] = eta
+        params[own] = 0.3 if given[own] is None else given[own]
     validate = _validator(d)
     validate(params)
+    params = {name: float(v) for name, v in params.items()}
 
     base = _BASE_INPUTS if integral else [*_BASE_INPUTS, "qdot"]
     inputs = signal_names("inputs", inputs, base)
@@ -313,6 +388,7 @@ def controller(
         validator=validate,
         depends=depends,
         step=step,
+        design=d,
     )
 
 
@@ -323,7 +399,9 @@ _COMMON_DOC = r"""
         Design parameters and signal-name overrides as in :func:`controller`:
         ``a1_hat``, ``a2_hat``, ``b_hat`` (the controller's plant model), ``k``,
         ``beta``, ``alpha1`` ... ``alpha4``, {extra}, ``name``, ``inputs``, ``outputs``,
-        ``states``. Defaults are the thesis's eq. 5.1-5.2 values.
+        ``states``. Defaults are the thesis's eq. 5.1-5.2 values. A gain that is not a
+        number is a ``TypeError``, an impossible one a ``ValueError``; values outside
+        the theorem's hypotheses warn (:class:`rovctl.TheoremConditionWarning`).
 
     Returns
     -------
@@ -444,9 +522,9 @@ def antsmc2(**kwargs) -> Block:
     return controller("antsmc2", **kwargs)
 
 
-ntsmc1.__doc__ = ntsmc1.__doc__.replace("{doc}", _doc("ntsmc1", "``eta`` (η1)"))
+ntsmc1.__doc__ = ntsmc1.__doc__.replace("{doc}", _doc("ntsmc1", "``eta1`` (η1)"))
 ntsmc2.__doc__ = ntsmc2.__doc__.replace(
-    "{doc}", _doc("ntsmc2", "``eta`` (η2)", acc=", and the pitch acceleration (rad/s^2)")
+    "{doc}", _doc("ntsmc2", "``eta2`` (η2)", acc=", and the pitch acceleration (rad/s^2)")
 )
 antsmc1.__doc__ = antsmc1.__doc__.replace(
     "{doc}", _doc("antsmc1", "``r``, ``h_hat0``", hout=", adaptive gain h_hat")

@@ -15,7 +15,7 @@ from . import _validation as V
 from ._block import Block, signal_names
 from ._math import sigpow
 
-__all__ = ["LEVANT_LAMBDAS", "filtered_derivative", "levant_differentiator"]
+__all__ = ["LEVANT_LAMBDAS", "derivative_names", "filtered_derivative", "levant_differentiator"]
 
 LEVANT_LAMBDAS = (1.1, 1.5, 2.0, 3.0, 5.0, 8.0)
 r"""Levant's gains :math:`\lambda_0, \lambda_1, \ldots, \lambda_5`, valid for orders k <= 5.
@@ -45,8 +45,9 @@ def filtered_derivative(
     Parameters
     ----------
     tau : float, default 1e-2
-        Filter time constant, s; > 0. With a fixed-step solver keep ``tau`` well above
-        the step (RK4 is stable for ``dt / tau`` up to about 2.78).
+        Filter time constant, s; > 0 (parameter ``fd_tau``; ``tau``, its former name,
+        is a deprecated alias in ``params``). With a fixed-step solver keep ``tau`` well
+        above the step (RK4 is stable for ``dt / tau`` up to about 2.78).
     x0 : float, default 0
         Default initial filter state :math:`w(0)`, in the input's unit. Set it to the
         initial value of the differentiated signal (e.g. the initial pitch rate) to
@@ -56,15 +57,23 @@ def filtered_derivative(
     inputs : list of str, optional
         Name of the input, default ``['q']`` (the measured rate, rad/s).
     outputs : list of str, optional
-        Name of the output, default ``['qdot_f']`` (rad/s^2); :func:`rovctl.tracking_loop`
-        feeds it to the controller's ``qdot`` input.
+        Name of the output, default ``['qdot_hat']`` (rad/s^2), the name every rovctl
+        differentiator gives the rate's derivative; :func:`rovctl.tracking_loop` feeds it
+        to the controller's ``qdot`` input.
     states : list of str, optional
         Name of the state, default ``['w']``.
 
     Returns
     -------
     Block
-        A :class:`control.NonlinearIOSystem` with parameter ``tau``.
+        A :class:`control.NonlinearIOSystem` with parameter ``fd_tau``.
+
+    Raises
+    ------
+    TypeError
+        If `tau` or `x0` is not a number.
+    ValueError
+        If `tau` is not > 0 or a name list has the wrong length.
 
     Examples
     --------
@@ -73,22 +82,23 @@ def filtered_derivative(
     >>> d.output(0.0, [1.0], [2.0])  # (2 - 1) / 0.5
     array([2.])
     """
-    V.positive("tau", tau)
+    tau = V.positive("tau", tau)
     inputs = signal_names("inputs", inputs, ["q"])
-    outputs = signal_names("outputs", outputs, ["qdot_f"])
+    outputs = signal_names("outputs", outputs, ["qdot_hat"])
     states = signal_names("states", states, ["w"])
 
     def _validate(p):
-        V.positive("tau", p["tau"])
+        V.positive("fd_tau", p["fd_tau"])
 
     def rate(t, x, u, p, m):
         # w' and y are the same expression: (v - w) / tau.
-        return [(u[0] - x[0]) / p["tau"]]
+        return [(u[0] - x[0]) / p["fd_tau"]]
 
     return Block(
         rate,
         rate,
-        params={"tau": tau},
+        params={"fd_tau": tau},
+        param_aliases={"tau": "fd_tau"},
         inputs=inputs,
         outputs=outputs,
         states=states,
@@ -96,6 +106,35 @@ def filtered_derivative(
         initial_state=[V.finite("x0", x0)],
         validator=_validate,
     )
+
+
+def derivative_names(signal: str, order: int) -> list[str]:
+    """Return the default names of the estimates of a signal and its derivatives.
+
+    ``signal_hat``, ``signaldot_hat``, ``signalddot_hat``, then ``signal_d3_hat``, ...:
+    for the rate ``q`` the acceleration estimate is ``qdot_hat`` whichever differentiator
+    gives it.
+
+    Parameters
+    ----------
+    signal : str
+        The differentiated signal's name.
+    order : int
+        Highest derivative.
+
+    Returns
+    -------
+    list of str
+        ``order + 1`` names.
+
+    Examples
+    --------
+    >>> from rovctl.differentiators import derivative_names
+    >>> derivative_names("q", 2)
+    ['q_hat', 'qdot_hat', 'qddot_hat']
+    """
+    marks = ["", "dot", "ddot"]
+    return [f"{signal}{marks[i]}_hat" if i < 3 else f"{signal}_d{i}_hat" for i in range(order + 1)]
 
 
 def levant_rates(z, f, L, lambdas, m) -> list:
@@ -156,8 +195,9 @@ def levant_differentiator(
     :math:`z_0 \sim \tau^3`, :math:`z_1 \sim \tau^2`, :math:`z_2 \sim \tau`.
 
     As the realisable derivative of the measured rate for NTSMC2/ANTSMC2, feed it the
-    rate (input ``q``) and its ``z1`` output to the controller's ``qdot``:
-    ``rovctl.tracking_loop(ctrl, derivative=(levant_differentiator(1, L), 'z1'))``.
+    rate (input ``q``); its output ``qdot_hat`` (the name every rovctl differentiator
+    gives the rate's derivative) feeds the controller's ``qdot``:
+    ``rovctl.tracking_loop(ctrl, derivative=levant_differentiator(1, L))``.
 
     Parameters
     ----------
@@ -178,9 +218,11 @@ def levant_differentiator(
     inputs : list of str, optional
         Name of the input, default ``['q']``.
     outputs : list of k+1 str, optional
-        Default ``['z0', 'z1', ...]``: the estimates of :math:`f, \dot f, \ldots`.
+        The estimates of :math:`f, \dot f, \ldots`; default named after the input
+        ``f``: ``f_hat``, ``fdot_hat``, ``fddot_hat``, then ``f_d3_hat``, ... (for the
+        default input ``q``: ``['q_hat', 'qdot_hat']`` at order 1).
     states : list of k+1 str, optional
-        Default ``['z0', 'z1', ...]``.
+        Default ``['z0', 'z1', ...]`` (Levant's notation).
 
     Returns
     -------
@@ -188,18 +230,27 @@ def levant_differentiator(
         A :class:`control.NonlinearIOSystem` with parameters ``red_L`` and
         ``red_lambda0`` ... ``red_lambda{k}``.
 
+    Raises
+    ------
+    TypeError
+        If `order` is not an integer or a gain is not a number.
+    ValueError
+        If `order` < 1, a gain is not > 0, `lambdas` or `x0` has the wrong length, or
+        `lambdas` is missing for an order above 5.
+
     Examples
     --------
     >>> import rovctl
     >>> red = rovctl.levant_differentiator(1, 4.0)
+    >>> red.output_labels
+    ['q_hat', 'qdot_hat']
     >>> # z = (0, 1), f = 1: z0' = -1.5 * 4**0.5 * sig^(1/2)(0 - 1) + 1 = 4,
     >>> # z1' = -1.1 * 4 * sgn(z1 - z0') = -4.4 * sgn(-3) = 4.4
     >>> [round(v, 12) for v in red.dynamics(0.0, [0.0, 1.0], [1.0]).tolist()]
     [4.0, 4.4]
     """
-    if isinstance(order, bool) or not isinstance(order, int) or order < 1:
-        raise ValueError(f"order must be an integer >= 1, got {order!r}")
-    V.positive("L", L)
+    order = V.integer("order", order, minimum=1)
+    L = V.positive("L", L)
     if lambdas is None:
         if order >= len(LEVANT_LAMBDAS):
             raise ValueError(
@@ -210,6 +261,7 @@ def levant_differentiator(
     if len(lambdas) != order + 1:
         raise ValueError(f"lambdas must have order + 1 = {order + 1} entries, got {len(lambdas)}")
     keys = [f"red_lambda{j}" for j in range(order + 1)]
+    lambdas = [V.positive(k, v) for k, v in zip(keys, lambdas, strict=True)]
     params = {"red_L": L, **dict(zip(keys, lambdas, strict=True))}
 
     def _validate(p):
@@ -220,7 +272,7 @@ def levant_differentiator(
     _validate(params)
     default = [f"z{i}" for i in range(order + 1)]
     inputs = signal_names("inputs", inputs, ["q"])
-    outputs = signal_names("outputs", outputs, default)
+    outputs = signal_names("outputs", outputs, derivative_names(inputs[0], order))
     states = signal_names("states", states, default)
     if x0 is None:
         x0 = [0.0] * (order + 1)

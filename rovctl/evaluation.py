@@ -148,7 +148,8 @@ def evaluator(plan, kernels, blk_params, m, ctx):
                 raise
             raise V.SimulationError(
                 f"non-finite state at t = {float(t):.6g} s (overflow) in {part.name!r}: "
-                f"x = {list(xs)}, inputs {list(u or [])}"
+                f"x = {list(xs)}, inputs {list(u or [])}",
+                time=float(t),
             ) from None
         return Y
 

@@ -10,17 +10,31 @@ from .differentiators import levant_differentiator
 from .plants import rov_pitch_plant
 from .signals import thesis_reference
 
-__all__ = ["OUTPUT_FEEDBACK_L", "output_feedback_loop", "tracking_loop"]
+__all__ = ["OUTPUT_FEEDBACK_L", "connect_by_name", "output_feedback_loop", "tracking_loop"]
 
 OUTPUT_FEEDBACK_L = 100.0
 """Default Lipschitz constant of :func:`output_feedback_loop`'s differentiator, rad/s^3."""
 
 
-def _connect_by_name(blocks: Sequence[ct.NonlinearIOSystem], rename: dict | None = None):
+def connect_by_name(blocks: Sequence[ct.NonlinearIOSystem], rename: dict | None = None):
     """Return the connection list joining every block input to the one output of the same name.
 
-    ``rename`` maps ``'block.input'`` to the signal name that feeds it when it differs.
-    Returns (connections, unmatched inputs as 'block.input').
+    Parameters
+    ----------
+    blocks : sequence of control.NonlinearIOSystem
+        The blocks, with distinct names.
+    rename : dict, optional
+        Maps ``'block.input'`` to the signal name that feeds it when it differs.
+
+    Returns
+    -------
+    tuple
+        ``(connections for control.interconnect, unmatched inputs as 'block.input')``.
+
+    Raises
+    ------
+    ValueError
+        When two blocks output the same signal name.
     """
     rename = rename or {}
     sources: dict[str, str] = {}
@@ -94,12 +108,11 @@ def tracking_loop(
     derivative : 'plant', control.NonlinearIOSystem or (system, output name), default 'plant'
         Where a derivative-surface controller's ``qdot`` input comes from: the plant's
         acceleration output (``'plant'``, what the thesis reproduction uses), or a
-        realisable differentiator block with input ``q`` and one output, such as
-        :func:`rovctl.filtered_derivative`; its output then feeds the controller's
-        ``qdot`` input. A multi-output differentiator is given as ``(block, name)``, the
-        output ``name`` feeding ``qdot``, e.g.
-        ``(rovctl.levant_differentiator(1, 50.0), 'z1')``. Ignored for controllers
-        without a ``qdot`` input.
+        realisable differentiator block with input ``q`` such as
+        :func:`rovctl.filtered_derivative` or :func:`rovctl.levant_differentiator`: its
+        output ``qdot_hat`` (or its only output) feeds the controller's ``qdot`` input.
+        Another output of a multi-output block is given as ``(block, name)``. Ignored
+        for controllers without a ``qdot`` input.
     outputs : list of str, optional
         Loop outputs (signal names). Default: ``theta``, ``q``, ``qdot``, the reference's
         three signals, ``d``, and every controller output (``u``, ``s``, ``u_r``, ``e1``,
@@ -148,10 +161,12 @@ def _differentiator(derivative) -> tuple[ct.NonlinearIOSystem, str]:
     if isinstance(derivative, tuple):
         return _derivative_output(derivative)
     if isinstance(derivative, ct.InputOutputSystem):
+        if "qdot_hat" in derivative.output_labels:
+            return derivative, "qdot_hat"
         if derivative.noutputs != 1:
             raise ValueError(
-                "derivative block must have exactly one output; for a multi-output "
-                "differentiator pass (block, output_name)"
+                "derivative block must have one output or an output named 'qdot_hat'; for "
+                "another output of a multi-output differentiator pass (block, output_name)"
             )
         return derivative, derivative.output_labels[0]
     raise ValueError(f"derivative must be a system or (system, output_name), got {derivative!r}")
@@ -166,7 +181,7 @@ def _assemble(blocks, rename, outputs, output_order, name) -> ct.InterconnectedS
     names = [b.name for b in blocks]
     if len(set(names)) != len(names):
         raise ValueError(f"block names must differ, got {names}")
-    connections, unmatched = _connect_by_name(blocks, rename)
+    connections, unmatched = connect_by_name(blocks, rename)
     if outputs is None:
         outputs = []
         for b in output_order:
@@ -235,7 +250,7 @@ def output_feedback_loop(
         Differentiator for derivative-surface controllers; its (single) input is fed by
         `velocity` whatever its name, and its only output (or the named one) feeds
         ``qdot``. Default ``levant_differentiator(1, OUTPUT_FEEDBACK_L)`` with outputs
-        ``q_hat_z0``, ``qdot_hat`` (named after `velocity`). Ignored when the controller
+        ``q_hat_f``, ``qdot_hat`` (named after `velocity`). Ignored when the controller
         has no ``qdot`` input.
     outputs : list of str, optional
         Loop outputs; default every block output (plant, reference, disturbance,
@@ -278,9 +293,7 @@ def output_feedback_loop(
     if "qdot" in controller.input_labels:
         if derivative is None:
             derivative = (
-                levant_differentiator(
-                    1, OUTPUT_FEEDBACK_L, outputs=[f"{velocity}_z0", "qdot_hat"]
-                ),
+                levant_differentiator(1, OUTPUT_FEEDBACK_L, outputs=[f"{velocity}_f", "qdot_hat"]),
                 "qdot_hat",
             )
         blk, signal = _differentiator(derivative)

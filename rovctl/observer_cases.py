@@ -20,7 +20,6 @@ Every number the reproductions report is measured on the simulated response.
 from __future__ import annotations
 
 import math
-import re
 import warnings
 from collections.abc import Mapping, Sequence
 
@@ -31,19 +30,22 @@ from . import _validation as V
 from ._block import Block, signal_names
 from ._validation import SimulationError, TheoremConditionWarning
 from .controllers import CONTROLLERS, controller
-from .loops import _connect_by_name, output_feedback_loop
+from .loops import connect_by_name, output_feedback_loop
 from .metrics import chattering_index, iae, isv, itae, settling_time
 from .observers import super_twisting_conditions, super_twisting_observer, thesis_observer
 from .plants import rov_pitch_model, rov_pitch_plant
+from .progress import progress_bar
+from .records import jsonable
 from .signals import observer_test_disturbance, state_disturbance, thesis_reference
 from .simulation import simulate
 
 __all__ = [
     "CASE_OBSERVERS",
+    "MODEL",
     "OBSERVER_CASE_DT",
     "OBSERVER_CASE_T_FINAL",
     "OBSERVER_CASE_X0",
-    "OBSERVER_TOLERANCE",
+    "OBSERVER_TOL",
     "OF_KAPPA",
     "OF_ST_F_PLUS",
     "ST_F_PLUS",
@@ -65,7 +67,7 @@ OBSERVER_CASE_T_FINAL = 20.0
 OBSERVER_CASE_DT = 1e-3
 """Step of Simulink's ode4 in the thesis, s."""
 
-OBSERVER_TOLERANCE = {"x": 1e-2, "v": 1e-1}
+OBSERVER_TOL = {"x": 1e-2, "v": 1e-1}
 """Tolerance bands of the settling times: 1e-2 rad and 1e-1 rad/s.
 
 About 0.1 % of the amplitudes of the steady test motion (7 rad and 73 rad/s),
@@ -106,7 +108,8 @@ OF_ST_F_PLUS = 10.0
 OF_OBSERVERS = ("thesis_observer", "super_twisting")
 """The observers of :func:`reproduce_output_feedback`."""
 
-_MODEL = (0.6, 3.0, 2.0)  # a1, a2, b of eqs. 5.1 and 5.6
+MODEL = (0.6, 3.0, 2.0)
+"""The plant coefficients a1 (1/s), a2 (rad/s^2), b of eqs. 5.1 and 5.6."""
 
 
 # --- section 5.3 -----------------------------------------------------------------------------
@@ -161,7 +164,7 @@ def observer_test_input(
 def _theorem_gains(f_plus: float) -> tuple[float, float]:
     # alpha2 = 2 f+ and alpha1 = 1.1 x the least value of Davila et al.'s condition.
     a2 = 2.0 * f_plus
-    return 1.1 * super_twisting_conditions(1.0, a2, f_plus)["alpha1_min"], a2
+    return 1.1 * super_twisting_conditions(1.0, a2, f_plus)["k1_min"], a2
 
 
 def case_observer(kind: str, *, name: str = "observer") -> Block:
@@ -187,7 +190,7 @@ def case_observer(kind: str, *, name: str = "observer") -> Block:
     Block
         The observer, inputs ``theta``, ``u``, outputs ``theta_hat``, ``q_hat``.
     """
-    f, g = rov_pitch_model(*_MODEL)
+    f, g = rov_pitch_model(*MODEL)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", TheoremConditionWarning)
         if kind in ("thesis_observer", "thesis_observer_n1"):
@@ -212,9 +215,7 @@ def case_observer(kind: str, *, name: str = "observer") -> Block:
             return super_twisting_observer(f, g, 1, f_plus=ST_F_PLUS, name=name)
         if kind == "super_twisting_theorem_gains":
             a1, a2 = _theorem_gains(ST_F_PLUS)
-            return super_twisting_observer(
-                f, g, 1, f_plus=ST_F_PLUS, alpha1=a1, alpha2=a2, name=name
-            )
+            return super_twisting_observer(f, g, 1, f_plus=ST_F_PLUS, k1=a1, k2=a2, name=name)
     raise ValueError(f"kind must be one of {list(CASE_OBSERVERS)}, got {kind!r}")
 
 
@@ -240,9 +241,9 @@ def observer_case_loop(
     control.InterconnectedSystem
         Outputs ``theta``, ``q``, ``qdot``, ``u``, ``d``, ``theta_hat``, ``q_hat``.
     """
-    plant = rov_pitch_plant(*_MODEL, x0=OBSERVER_CASE_X0)
-    blocks = [plant, observer_test_input(_MODEL[2]), observer_test_disturbance(), observer]
-    connections, unmatched = _connect_by_name(blocks)
+    plant = rov_pitch_plant(*MODEL, x0=OBSERVER_CASE_X0)
+    blocks = [plant, observer_test_input(MODEL[2]), observer_test_disturbance(), observer]
+    connections, unmatched = connect_by_name(blocks)
     if unmatched:
         raise ValueError(f"observer inputs {unmatched} are not signals of the loop")
     outputs = ["theta", "q", "qdot", "u", "d", "theta_hat", "q_hat"]
@@ -271,22 +272,8 @@ def _band(t, err, tol: float) -> dict:
     }
 
 
-def _jsonable(value):
-    # Bound records as plain JSON: non-finite floats -> None, tuples -> lists.
-    if isinstance(value, Mapping):
-        return {str(k): _jsonable(v) for k, v in value.items()}
-    if isinstance(value, list | tuple):
-        return [_jsonable(v) for v in value]
-    if isinstance(value, bool | str) or value is None:
-        return value
-    if isinstance(value, int | float | np.floating | np.integer):
-        v = float(value)
-        return v if math.isfinite(v) else None
-    return str(value)
-
-
 def _thesis_bounds(obs: Block, ex0: float, ev0: float) -> dict:
-    from .bounds import observer_theorem_bounds
+    from .observer_bounds import observer_theorem_bounds
 
     p = obs.params
     return observer_theorem_bounds(
@@ -303,11 +290,11 @@ def _thesis_bounds(obs: Block, ex0: float, ev0: float) -> dict:
 
 
 def _st_bounds(obs: Block, e10: float, e20: float) -> dict:
-    from .bounds import super_twisting_bound
+    from .observer_bounds import super_twisting_bound
 
     p = obs.params
     rec = super_twisting_bound(
-        e10, e20, k1=p["st_alpha1"], k2=p["st_alpha2"], f_plus=p["st_f_plus"], warn=False
+        e10, e20, k1=p["st_k1"], k2=p["st_k2"], f_plus=p["st_f_plus"], warn=False
     )
     return {"super_twisting_bound": rec}
 
@@ -318,6 +305,8 @@ def reproduce_observer(
     t_final: float = OBSERVER_CASE_T_FINAL,
     dt: float = OBSERVER_CASE_DT,
     solver: str = "ode4",
+    tol: Mapping[str, float] | None = None,
+    progress: bool | None = None,
     tolerance: Mapping[str, float] | None = None,
 ) -> dict:
     r"""Run the section 5.3 observer case for each observer and measure its estimation errors.
@@ -342,22 +331,38 @@ def reproduce_observer(
         Step, s.
     solver : str, default 'ode4'
         Fixed-step solver name.
+    tol : dict, optional
+        ``{'x': rad, 'v': rad/s}`` bands; default :data:`OBSERVER_TOL`.
+    progress : bool, optional
+        Show a progress bar on stderr (default: when stderr is a terminal).
     tolerance : dict, optional
-        ``{'x': rad, 'v': rad/s}`` bands; default :data:`OBSERVER_TOLERANCE`.
+        Deprecated alias of `tol`.
 
     Returns
     -------
     dict
         ``{observer: {'x': {'settled_at': float or None, 'tail_max_abs_error': float},
-        'v': {...}, 'bounds_s': {...}, 'tolerance': {...}, 'checks': {...},
+        'v': {...}, 'bounds_s': {...}, 'tol': {...}, 'checks': {...},
         'params': {...}, 'response': TimeResponseData}}``. ``x``, ``v`` and
         ``bounds_s`` are JSON-ready (non-finite numbers as ``None``).
     """
-    tol = dict(OBSERVER_TOLERANCE if tolerance is None else tolerance)
+    if tolerance is not None:
+        warnings.warn(
+            "reproduce_observer(tolerance=...) is deprecated; use tol=",
+            DeprecationWarning,
+            stacklevel=2,
+        )
+        if tol is not None:
+            raise TypeError("reproduce_observer: give tol only (tolerance is its alias)")
+        tol = tolerance
+    tol = dict(OBSERVER_TOL if tol is None else tol)
     out = {}
+    bar = progress_bar(progress, len(observers), "observer case", "run")
     for kind in observers:
         obs = case_observer(kind)
         resp = simulate(observer_case_loop(obs), t_final, dt=dt, solver=solver)
+        if bar is not None:
+            bar.update()
         t = resp.time
         x, v = _signal(resp, "theta"), _signal(resp, "q")
         xh, vh = _signal(resp, "theta_hat"), _signal(resp, "q_hat")
@@ -366,9 +371,9 @@ def reproduce_observer(
         entry = {"x": _band(t, ex, tol["x"]), "v": _band(t, ev, tol["v"])}
         p = obs.params
         if kind.startswith("thesis"):
-            entry["bounds_s"] = _jsonable(_thesis_bounds(obs, abs(ex[0]), abs(ev[0])))
+            entry["bounds_s"] = jsonable(_thesis_bounds(obs, abs(ex[0]), abs(ev[0])))
             kappa, gamma = p["obs_kappa"], p["obs_gamma"]
-            lip = np.abs(_MODEL[0] * ev) - (p["obs_theta1"] + p["obs_theta2"] * np.abs(ev))
+            lip = np.abs(MODEL[0] * ev) - (p["obs_theta1"] + p["obs_theta2"] * np.abs(ev))
             checks = {
                 "assumption_2": {
                     "kappa": kappa,
@@ -390,8 +395,8 @@ def reproduce_observer(
                 },
             }
         else:
-            entry["bounds_s"] = _jsonable(_st_bounds(obs, -ex[0], -ev[0]))
-            big_f = _MODEL[0] * (v - vh) + d
+            entry["bounds_s"] = jsonable(_st_bounds(obs, -ex[0], -ev[0]))
+            big_f = MODEL[0] * (v - vh) + d
             fp = p["st_f_plus"]
             checks = {
                 "perturbation_bound": {
@@ -400,17 +405,19 @@ def reproduce_observer(
                     "holds": bool(np.abs(big_f).max() < fp),
                 },
                 "vhat_within_2_sup_v": bool(np.abs(vh).max() <= 2 * np.abs(v).max()),
-                "gain_condition": super_twisting_conditions(p["st_alpha1"], p["st_alpha2"], fp),
+                "gain_condition": dict(super_twisting_conditions(p["st_k1"], p["st_k2"], fp)),
             }
         entry.update(
             {
-                "tolerance": dict(tol),
-                "checks": _jsonable(checks),
-                "params": _jsonable(dict(p)),
+                "tol": dict(tol),
+                "checks": jsonable(checks),
+                "params": jsonable(dict(p)),
                 "response": resp,
             }
         )
         out[kind] = entry
+    if bar is not None:
+        bar.close()
     return out
 
 
@@ -439,7 +446,7 @@ def output_feedback_observer(kind: str, *, name: str = "observer") -> Block:
     """
     from .thesis import THESIS_X0
 
-    f, g = rov_pitch_model(*_MODEL)
+    f, g = rov_pitch_model(*MODEL)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", TheoremConditionWarning)
         if kind == "thesis_observer":
@@ -495,7 +502,7 @@ def thesis_output_feedback_loop(design: str, observer: str | ct.NonlinearIOSyste
     return output_feedback_loop(
         ctrl,
         obs,
-        plant=rov_pitch_plant(*_MODEL, x0=THESIS_X0),
+        plant=rov_pitch_plant(*MODEL, x0=THESIS_X0),
         reference=thesis_reference(),
         disturbance=state_disturbance(0.1, 0.1),
     )
@@ -516,11 +523,6 @@ def _criteria(resp) -> dict:
     }
 
 
-def _diverged_at(exc: Exception) -> float | None:
-    m = re.search(r"t = ([-+0-9.eE]+)", str(exc))
-    return float(m.group(1)) if m else None
-
-
 def reproduce_output_feedback(
     designs: Sequence[str] = ("NTSMC1", "NTSMC2", "ANTSMC1", "ANTSMC2"),
     observers: Sequence[str] = OF_OBSERVERS,
@@ -529,6 +531,7 @@ def reproduce_output_feedback(
     dt: float | None = None,
     solver: str = "ode4",
     state_feedback: Mapping | None = None,
+    progress: bool | None = None,
 ) -> dict:
     r"""Run each controller with each observer on the thesis case; compare with state feedback.
 
@@ -556,6 +559,8 @@ def reproduce_output_feedback(
     state_feedback : mapping, optional
         Results of :func:`rovctl.thesis.reproduce_table_5_1` to reuse (their responses
         give the state-feedback numbers); computed when omitted.
+    progress : bool, optional
+        Show a progress bar on stderr (default: when stderr is a terminal).
 
     Returns
     -------
@@ -570,9 +575,11 @@ def reproduce_output_feedback(
     step = THESIS_DT if dt is None else dt
     out = {}
     for design in designs:
-        key = design.upper()
-        if key.lower() not in CONTROLLERS:
+        if str(design).lower() not in CONTROLLERS:
             raise ValueError(f"design must be one of {sorted(CONTROLLERS)}, got {design!r}")
+    bar = progress_bar(progress, len(designs) * (1 + len(observers)), "output feedback", "run")
+    for design in designs:
+        key = design.upper()
         row = {}
         reuse = state_feedback.get(key) if state_feedback else None
         if reuse is not None and tf == THESIS_T_FINAL and step == THESIS_DT:
@@ -581,13 +588,31 @@ def reproduce_output_feedback(
             row["state_feedback"] = _criteria(
                 simulate(thesis_loop(key), tf, dt=step, solver=solver)
             )
+        if bar is not None:
+            bar.update()
         for kind in observers:
             loop = thesis_output_feedback_loop(key, kind)
             try:
                 resp = simulate(loop, tf, dt=step, solver=solver)
             except SimulationError as exc:
-                row[kind] = {"diverged_at": _diverged_at(exc), "error": str(exc)}
-                continue
-            row[kind] = _criteria(resp)
+                row[kind] = {"diverged_at": exc.time, "error": str(exc)}
+            else:
+                row[kind] = _criteria(resp)
+            if bar is not None:
+                bar.update()
         out[key] = row
+    if bar is not None:
+        bar.close()
     return out
+
+
+def __getattr__(name: str):
+    # Deprecated module attributes (documented under their former names).
+    if name == "OBSERVER_TOLERANCE":
+        warnings.warn(
+            "observer_cases.OBSERVER_TOLERANCE is deprecated; use OBSERVER_TOL",
+            DeprecationWarning,
+            stacklevel=2,
+        )
+        return OBSERVER_TOL
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

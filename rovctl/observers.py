@@ -17,12 +17,14 @@ Vectors are lists of per-DOF signals and norms are computed as ``(sum of squares
 from __future__ import annotations
 
 import math
+import warnings
 from collections.abc import Callable, Mapping, Sequence
 
 from . import _validation as V
 from ._block import Block, signal_names
 from ._math import SCALAR, sigpow
 from .plants import ModelF, ModelG, check_chain_model
+from .records import AliasDict
 
 __all__ = [
     "super_twisting_conditions",
@@ -92,27 +94,36 @@ def thesis_vhat_rate(vhat_i, e_i, f_i, g_i, u_i, eta4, eta5):
     return -eta4 * vhat_i - eta5 * abs(e_i) + f_i + g_i * u_i
 
 
-def super_twisting_xhat_rate(vhat_i, e_i, alpha1, m):
-    r"""Return :math:`\dot{\hat x}_i` of the super-twisting observer, ``e_i = x_i - xhat_i``.
+def super_twisting_xhat_rate(vhat_i, e_i, k1, m):
+    r"""Return :math:`\dot{\hat x}_i` of the super-twisting observer, ``e_i = xhat_i - x_i``.
 
-    .. math:: \dot{\hat x}_i = \hat v_i + \alpha_1 |e_i|^{1/2}\,\mathrm{sgn}(e_i)
+    .. math:: \dot{\hat x}_i = \hat v_i - k_1 |e_i|^{1/2}\,\mathrm{sgn}(e_i)
 
-    (Davila, Fridman & Levant 2005, observer (3); their :math:`\lambda` is ``alpha1``.)
+    (Davila, Fridman & Levant 2005, observer (3), with their :math:`\lambda` as ``k1``
+    and their error :math:`x - \hat x` written as :math:`-e_i`: every rovctl observer
+    reports the estimation error as estimate minus truth.)
     """
-    return vhat_i + alpha1 * sigpow(e_i, 0.5, m)
+    return vhat_i - k1 * sigpow(e_i, 0.5, m)
 
 
-def super_twisting_vhat_rate(f_i, g_i, u_i, e_i, alpha2, m):
-    r"""Return :math:`\dot{\hat v}_i` of the super-twisting observer, ``e_i = x_i - xhat_i``.
+def super_twisting_vhat_rate(f_i, g_i, u_i, e_i, k2, m):
+    r"""Return :math:`\dot{\hat v}_i` of the super-twisting observer, ``e_i = xhat_i - x_i``.
 
-    .. math:: \dot{\hat v}_i = f_i(x, \hat v) + g_i(x) u_i + \alpha_2\,\mathrm{sgn}(e_i)
+    .. math:: \dot{\hat v}_i = f_i(x, \hat v) + g_i(x) u_i - k_2\,\mathrm{sgn}(e_i)
 
-    (Davila, Fridman & Levant 2005, observer (3); their :math:`\alpha` is ``alpha2``.)
+    (Davila, Fridman & Levant 2005, observer (3); their :math:`\alpha` is ``k2``.)
     """
-    return f_i + g_i * u_i + alpha2 * m.sign(e_i)
+    return f_i + g_i * u_i - k2 * m.sign(e_i)
 
 
-def super_twisting_conditions(alpha1: float, alpha2: float, f_plus: float) -> dict:
+def super_twisting_conditions(
+    k1: float | None = None,
+    k2: float | None = None,
+    f_plus: float | None = None,
+    *,
+    alpha1: float | None = None,
+    alpha2: float | None = None,
+) -> dict:
     r"""Check the super-twisting observer's gains against the perturbation bound.
 
     Davila, Fridman & Levant (2005, Theorem 1) prove finite-time convergence of
@@ -121,63 +132,79 @@ def super_twisting_conditions(alpha1: float, alpha2: float, f_plus: float) -> di
 
     .. math::
 
-        \alpha_2 > f^+, \qquad
-        \alpha_1 > \sqrt{\frac{2}{\alpha_2 - f^+}}\;\frac{(\alpha_2 + f^+)(1 + p)}{1 - p}
+        k_2 > f^+, \qquad
+        k_1 > \sqrt{\frac{2}{k_2 - f^+}}\;\frac{(k_2 + f^+)(1 + p)}{1 - p}
 
-    for some :math:`0 < p < 1`. Since :math:`(1+p)/(1-p) \downarrow 1` as
-    :math:`p \downarrow 0`, such a ``p`` exists exactly when
-    :math:`\alpha_1 > \alpha_{1,\min} = \sqrt{2/(\alpha_2 - f^+)}\,(\alpha_2 + f^+)`; the
+    for some :math:`0 < p < 1` (their :math:`\lambda = k_1`, :math:`\alpha = k_2`).
+    Since :math:`(1+p)/(1-p) \downarrow 1` as :math:`p \downarrow 0`, such a ``p`` exists
+    exactly when :math:`k_1 > k_{1,\min} = \sqrt{2/(k_2 - f^+)}\,(k_2 + f^+)`; the
     admissible ``p`` are then :math:`0 < p < p_{\max} = (r - 1)/(r + 1)`,
-    :math:`r = \alpha_1 / \alpha_{1,\min}`. The condition is sufficient, not necessary:
-    the gains Levant (1998) recommends for his differentiator, whose error equation is
-    the same, :math:`\alpha_1 = 1.5\sqrt{f^+}`, :math:`\alpha_2 = 1.1 f^+` (also those of
-    the example in Davila et al.), do not satisfy it.
+    :math:`r = k_1 / k_{1,\min}`. The condition is sufficient, not necessary: the gains
+    Levant (1998) recommends for his differentiator, whose error equation is the same,
+    :math:`k_1 = 1.5\sqrt{f^+}`, :math:`k_2 = 1.1 f^+` (also those of the example in
+    Davila et al.), do not satisfy it.
 
     Parameters
     ----------
-    alpha1 : float
+    k1 : float
         Gain of the square-root injection (the paper's :math:`\lambda`), > 0.
-    alpha2 : float
+    k2 : float
         Gain of the sign injection (the paper's :math:`\alpha`), > 0.
     f_plus : float
         Bound :math:`f^+` on each :math:`|F_i|`, >= 0, in the unit of the acceleration.
+    alpha1, alpha2 : float, optional
+        Deprecated aliases of `k1`, `k2`.
 
     Returns
     -------
     dict
-        ``{'alpha2_above_f_plus': bool, 'alpha1_min': float or None, 'alpha1_condition':
-        bool, 'p_max': float or None, 'holds': bool}``; ``alpha1_min`` and ``p_max`` are
-        ``None`` when ``alpha2 <= f_plus``.
+        ``{'k2_above_f_plus': bool, 'k1_min': float or None, 'k1_condition': bool,
+        'p_max': float or None, 'holds': bool}``; ``k1_min`` and ``p_max`` are ``None``
+        when ``k2 <= f_plus``. (The former keys ``alpha2_above_f_plus``, ``alpha1_min``,
+        ``alpha1_condition`` still answer, with a deprecation warning.)
 
     Examples
     --------
     >>> from rovctl import super_twisting_conditions
-    >>> c = super_twisting_conditions(60.0, 20.0, 10.0)  # alpha1_min = sqrt(2/10) * 30
-    >>> round(c["alpha1_min"], 4), c["holds"]
+    >>> c = super_twisting_conditions(60.0, 20.0, 10.0)  # k1_min = sqrt(2/10) * 30
+    >>> round(c["k1_min"], 4), c["holds"]
     (13.4164, True)
     """
-    a1 = V.positive("alpha1", alpha1)
-    a2 = V.positive("alpha2", alpha2)
+    k1 = _renamed("k1", k1, "alpha1", alpha1, "super_twisting_conditions")
+    k2 = _renamed("k2", k2, "alpha2", alpha2, "super_twisting_conditions")
+    if k1 is None or k2 is None or f_plus is None:
+        raise TypeError("super_twisting_conditions needs k1, k2 and f_plus")
+    a1 = V.positive("k1", k1)
+    a2 = V.positive("k2", k2)
     fp = V.positive("f_plus", f_plus, strict=False)
-    above = a2 > fp
-    if not above:
-        return {
-            "alpha2_above_f_plus": False,
-            "alpha1_min": None,
-            "alpha1_condition": False,
-            "p_max": None,
-            "holds": False,
-        }
-    a1min = math.sqrt(2.0 / (a2 - fp)) * (a2 + fp)
-    ok = a1 > a1min
-    r = a1 / a1min
-    return {
-        "alpha2_above_f_plus": True,
-        "alpha1_min": a1min,
-        "alpha1_condition": ok,
-        "p_max": (r - 1.0) / (r + 1.0) if ok else None,
-        "holds": ok,
-    }
+    out = {"k2_above_f_plus": a2 > fp, "k1_min": None, "k1_condition": False}
+    out |= {"p_max": None, "holds": False}
+    if a2 > fp:
+        a1min = math.sqrt(2.0 / (a2 - fp)) * (a2 + fp)
+        ok = a1 > a1min
+        r = a1 / a1min
+        out |= {"k1_min": a1min, "k1_condition": ok, "holds": ok}
+        out["p_max"] = (r - 1.0) / (r + 1.0) if ok else None
+    return AliasDict(out, _CONDITION_ALIASES)
+
+
+_CONDITION_ALIASES = {
+    "alpha2_above_f_plus": "k2_above_f_plus",
+    "alpha1_min": "k1_min",
+    "alpha1_condition": "k1_condition",
+}
+
+
+def _renamed(new: str, value, old: str, old_value, where: str):
+    """Return a keyword given by its current name or its deprecated one."""
+    if old_value is None:
+        return value
+    if value is not None:
+        raise TypeError(f"{where}: give {new} only ({old} is its deprecated alias)")
+    warnings.warn(
+        f"{where}({old}=...) is deprecated; use {new}=", DeprecationWarning, stacklevel=3
+    )
+    return old_value
 
 
 # --- helpers --------------------------------------------------------------------------------
@@ -470,6 +497,7 @@ def thesis_observer(
         name=name,
         initial_state=init,
         validator=validate,
+        design="thesis_observer",
     )
 
 
@@ -478,18 +506,18 @@ def thesis_observer(
 
 def _validate_st(p: Mapping) -> None:
     fp = V.positive("st_f_plus", p["st_f_plus"], strict=False)
-    a1 = V.positive("st_alpha1", p["st_alpha1"])
-    a2 = V.positive("st_alpha2", p["st_alpha2"])
-    if not a2 > fp:
+    k1 = V.positive("st_k1", p["st_k1"])
+    k2 = V.positive("st_k2", p["st_k2"])
+    if not k2 > fp:
         raise ValueError(
-            f"st_alpha2 must exceed the perturbation bound st_f_plus = {fp:g} (Davila, Fridman "
-            f"& Levant 2005, Theorem 1: alpha2 > f+), got {p['st_alpha2']!r}"
+            f"st_k2 must exceed the perturbation bound st_f_plus = {fp:g} (Davila, Fridman "
+            f"& Levant 2005, Theorem 1: k2 > f+), got {p['st_k2']!r}"
         )
-    c = super_twisting_conditions(a1, a2, fp)
+    c = super_twisting_conditions(k1, k2, fp)
     V.theorem(
         c["holds"],
-        f"super_twisting_observer: alpha1 = {a1:g} <= sqrt(2/(alpha2 - f+)) (alpha2 + f+) = "
-        f"{c['alpha1_min']:g}; the sufficient condition of Davila, Fridman & Levant (2005, "
+        f"super_twisting_observer: k1 = {k1:g} <= sqrt(2/(k2 - f+)) (k2 + f+) = "
+        f"{c['k1_min']:g}; the sufficient condition of Davila, Fridman & Levant (2005, "
         "Theorem 1) does not hold. The run proceeds; its convergence is measured, not "
         "guaranteed by that theorem.",
         stacklevel=5,
@@ -502,41 +530,43 @@ def super_twisting_observer(
     n: int,
     *,
     f_plus: float,
-    alpha1: float | None = None,
-    alpha2: float | None = None,
+    k1: float | None = None,
+    k2: float | None = None,
     xhat0: Sequence[float] | float | None = None,
     vhat0: Sequence[float] | float | None = None,
     name: str = "observer",
     inputs: Sequence[str] | None = None,
     outputs: Sequence[str] | None = None,
     states: Sequence[str] | None = None,
+    alpha1: float | None = None,
+    alpha2: float | None = None,
 ) -> Block:
     r"""Create the super-twisting observer for mechanical systems (Davila, Fridman, Levant).
 
-    For each degree of freedom of the chain (4.4), with :math:`e_i = x_i - \hat x_i`:
+    For each degree of freedom of the chain (4.4), with the estimation error
+    :math:`e_i = \hat x_i - x_i` (estimate minus truth, as for every rovctl observer):
 
     .. math::
 
-        \dot{\hat x}_i &= \hat v_i + \alpha_1 |e_i|^{1/2}\,\mathrm{sgn}(e_i) \\
-        \dot{\hat v}_i &= f_i(x, \hat v) + g_i(x)\,u_i + \alpha_2\,\mathrm{sgn}(e_i)
+        \dot{\hat x}_i &= \hat v_i - k_1 |e_i|^{1/2}\,\mathrm{sgn}(e_i) \\
+        \dot{\hat v}_i &= f_i(x, \hat v) + g_i(x)\,u_i - k_2\,\mathrm{sgn}(e_i)
 
     (J. Davila, L. Fridman, A. Levant, "Second-order sliding-mode observer for
     mechanical systems", IEEE Trans. Automatic Control 50(11):1785-1789, 2005; their
-    :math:`\lambda`, :math:`\alpha` are ``alpha1``, ``alpha2``; the vector form applies
-    their scalar observer to each DOF). The velocity error obeys
-    :math:`\dot{\tilde e}_{v,i} = F_i - \alpha_2 \mathrm{sgn}(e_i)` with the perturbation
+    :math:`\lambda`, :math:`\alpha` are ``k1``, ``k2`` and their error is :math:`-e_i`;
+    the vector form applies their scalar observer to each DOF). The velocity error obeys
+    :math:`\dot{\tilde e}_{v,i} = -F_i - k_2 \mathrm{sgn}(e_i)` with the perturbation
     :math:`F_i = f_i(x, v) - f_i(x, \hat v) + d_i`. If :math:`|F_i| < f^+` along the run
     (the paper assumes bounded states and :math:`|\hat v| \le 2\sup|v|`), then
-    :math:`\alpha_2 > f^+` and :math:`\alpha_1 > \sqrt{2/(\alpha_2 - f^+)}\,(\alpha_2 +
-    f^+)(1+p)/(1-p)` for some :math:`0 < p < 1` give :math:`\hat x = x`,
-    :math:`\hat v = v` after a finite time (their Theorem 1; see
-    :func:`super_twisting_conditions`).
+    :math:`k_2 > f^+` and :math:`k_1 > \sqrt{2/(k_2 - f^+)}\,(k_2 + f^+)(1+p)/(1-p)` for
+    some :math:`0 < p < 1` give :math:`\hat x = x`, :math:`\hat v = v` after a finite
+    time (their Theorem 1; see :func:`super_twisting_conditions`).
 
-    ``alpha2 > f_plus`` is required (``ValueError`` otherwise: below it a perturbation
-    within the bound can hold the error away from zero). The condition on ``alpha1`` is
-    only sufficient, and the default gains, Levant's (1998) :math:`\alpha_1 =
-    1.5\sqrt{f^+}`, :math:`\alpha_2 = 1.1 f^+` used in the paper's own example, violate
-    it: a :class:`rovctl.TheoremConditionWarning` says so.
+    ``k2 > f_plus`` is required (``ValueError`` otherwise: below it a perturbation within
+    the bound can hold the error away from zero). The condition on ``k1`` is only
+    sufficient, and the default gains, Levant's (1998) :math:`k_1 = 1.5\sqrt{f^+}`,
+    :math:`k_2 = 1.1 f^+` used in the paper's own example, violate it: a
+    :class:`rovctl.TheoremConditionWarning` says so.
 
     Parameters
     ----------
@@ -549,11 +579,11 @@ def super_twisting_observer(
     f_plus : float
         The user's bound :math:`f^+` on every :math:`|F_i|`, >= 0, in the unit of the
         acceleration (parameter ``st_f_plus``).
-    alpha1 : float, optional
-        Square-root injection gain, > 0 (parameter ``st_alpha1``); default
+    k1 : float, optional
+        Square-root injection gain, > 0 (parameter ``st_k1``); default
         :math:`1.5\sqrt{f^+}`.
-    alpha2 : float, optional
-        Sign injection gain, > ``f_plus`` (parameter ``st_alpha2``); default
+    k2 : float, optional
+        Sign injection gain, > ``f_plus`` (parameter ``st_k2``); default
         :math:`1.1 f^+`.
     xhat0, vhat0 : sequence of n floats (or a float for n = 1), optional
         Initial estimates; zeros if omitted.
@@ -562,18 +592,28 @@ def super_twisting_observer(
     inputs, outputs, states : list of 2n str, optional
         As in :func:`thesis_observer`: defaults ``['theta', 'u']``, ``['theta_hat',
         'q_hat']`` for n = 1 and ``x[i]``/``u[i]``, ``xhat[i]``/``vhat[i]`` otherwise.
+    alpha1, alpha2 : float, optional
+        Deprecated aliases of `k1`, `k2` (and ``st_alpha1``, ``st_alpha2`` of the
+        parameters ``st_k1``, ``st_k2`` in ``params`` dicts).
 
     Returns
     -------
     Block
-        A :class:`control.NonlinearIOSystem` with parameters ``st_alpha1``,
-        ``st_alpha2``, ``st_f_plus``.
+        A :class:`control.NonlinearIOSystem` with parameters ``st_k1``, ``st_k2``,
+        ``st_f_plus``.
 
     Raises
     ------
+    TypeError
+        For gains that are not numbers.
     ValueError
         For dimension mismatches, ``f_plus < 0``, non-positive gains or
-        ``alpha2 <= f_plus``.
+        ``k2 <= f_plus``.
+
+    Warns
+    -----
+    TheoremConditionWarning
+        When `k1` does not satisfy the sufficient condition of Davila et al.
 
     Examples
     --------
@@ -581,31 +621,33 @@ def super_twisting_observer(
     >>> with warnings.catch_warnings():
     ...     warnings.simplefilter("ignore", rovctl.TheoremConditionWarning)
     ...     obs = rovctl.super_twisting_observer(*rovctl.rov_pitch_model(), 1, f_plus=4.0)
-    >>> obs.params["st_alpha1"], round(obs.params["st_alpha2"], 12)
+    >>> obs.params["st_k1"], round(obs.params["st_k2"], 12)
     (3.0, 4.4)
-    >>> # x - xhat = 1: xhat' = 0 + 3 * 1, vhat' = 0.6 * 0 + 3 sin 1 + 2 * 0 + 4.4
+    >>> # xhat - x = -1: xhat' = 0 + 3 * 1, vhat' = 0.6 * 0 + 3 sin 1 + 2 * 0 + 4.4
     >>> [round(v, 6) for v in obs.dynamics(0.0, [0.0, 0.0], [1.0, 0.0]).tolist()]
     [3.0, 6.924413]
     """
+    k1 = _renamed("k1", k1, "alpha1", alpha1, "super_twisting_observer")
+    k2 = _renamed("k2", k2, "alpha2", alpha2, "super_twisting_observer")
     n = check_chain_model(f, g, n)
     fp = V.positive("f_plus", f_plus, strict=False)
     params = {
-        "st_alpha1": 1.5 * math.sqrt(fp) if alpha1 is None else alpha1,
-        "st_alpha2": 1.1 * fp if alpha2 is None else alpha2,
+        "st_k1": 1.5 * math.sqrt(fp) if k1 is None else V.finite("k1", k1),
+        "st_k2": 1.1 * fp if k2 is None else V.finite("k2", k2),
         "st_f_plus": fp,
     }
-    if params["st_alpha1"] == 0.0:
-        raise ValueError("alpha1 must be > 0 (with f_plus = 0 give alpha1 and alpha2)")
+    if params["st_k1"] == 0.0:
+        raise ValueError("k1 must be > 0 (with f_plus = 0 give k1 and k2)")
     _validate_st(params)
     inputs, outputs, states, init = _observer_signals(n, inputs, outputs, states, xhat0, vhat0)
 
     def dynamics(t, s, u, p, m):
         xh, vh = s[:n], s[n:]
         x, uu = u[:n], u[n:]
-        e = [x[i] - xh[i] for i in range(n)]
+        e = [xh[i] - x[i] for i in range(n)]
         fv = f(x, vh, m)
         gv = g(x, m)
-        a1, a2 = p["st_alpha1"], p["st_alpha2"]
+        a1, a2 = p["st_k1"], p["st_k2"]
         dx = [super_twisting_xhat_rate(vh[i], e[i], a1, m) for i in range(n)]
         dv = [super_twisting_vhat_rate(fv[i], gv[i], uu[i], e[i], a2, m) for i in range(n)]
         return dx + dv
@@ -620,4 +662,6 @@ def super_twisting_observer(
         name=name,
         initial_state=init,
         validator=_validate_st,
+        param_aliases={"st_alpha1": "st_k1", "st_alpha2": "st_k2"},
+        design="super_twisting_observer",
     )

@@ -19,7 +19,7 @@ from typing import ClassVar
 
 import numpy as np
 
-__all__ = ["MetricTable", "RunTable", "jsonable"]
+__all__ = ["AliasDict", "MetricTable", "RunTable", "jsonable"]
 
 
 def jsonable(value):
@@ -76,7 +76,35 @@ def _write(text: str, path) -> str:
     return text
 
 
-class MetricTable(dict):
+class AliasDict(dict):
+    """A dict that still answers to deprecated key names (old -> new), with a warning.
+
+    Parameters
+    ----------
+    data : mapping, optional
+        The items.
+    aliases : mapping of str to str, optional
+        Deprecated key -> current key; default the class's ``ALIASES``.
+    """
+
+    ALIASES: ClassVar[dict[str, str]] = {}
+
+    def __init__(self, data=(), aliases: Mapping[str, str] | None = None) -> None:
+        super().__init__(data)
+        self.aliases = dict(self.ALIASES if aliases is None else aliases)
+
+    def __missing__(self, key):
+        """Answer a deprecated key with a warning; else raise KeyError."""
+        new = self.aliases.get(key)
+        if new is not None and new in self:
+            warnings.warn(
+                f"key {key!r} is deprecated; use {new!r}", DeprecationWarning, stacklevel=2
+            )
+            return self[new]
+        raise KeyError(key)
+
+
+class MetricTable(AliasDict):
     """A dict of per-run metrics that still answers to the deprecated metric names.
 
     ``switches_per_second`` was the name of what is a count of direction reversals per
@@ -84,16 +112,6 @@ class MetricTable(dict):
     """
 
     ALIASES: ClassVar[dict[str, str]] = {"switches_per_second": "reversals_per_second"}
-
-    def __missing__(self, key):
-        """Answer a deprecated metric name with a warning; else raise KeyError."""
-        new = self.ALIASES.get(key)
-        if new is not None and new in self:
-            warnings.warn(
-                f"metric {key!r} is deprecated; use {new!r}", DeprecationWarning, stacklevel=2
-            )
-            return self[new]
-        raise KeyError(key)
 
 
 class RunTable:

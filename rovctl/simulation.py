@@ -12,7 +12,7 @@ from ._validation import SimulationError
 from .inputs import ExternalInputs
 from .plan import LoopPlan, loop_plan
 from .settings import check_horizon, check_memory
-from .solvers import NONFINITE_MESSAGE, FixedGrid, FixedStepSolver, get_solver
+from .solvers import FixedGrid, FixedStepSolver, get_solver
 
 __all__ = ["default_initial_state", "simulate"]
 
@@ -228,26 +228,30 @@ def simulate(
         run = _python_control_system(plan, blk_params, ext)
     U = 0.0 if ext.callable else ext.on_grid(T)
     fixed = isinstance(method, type) and issubclass(method, FixedStepSolver)
-    try:
-        resp = ct.input_output_response(
-            run,
-            T,
-            U,
-            X0,
-            solve_ivp_method=method,
-            solve_ivp_kwargs={"dt": step} if fixed else {},
-        )
-    except RuntimeError as exc:
-        if isinstance(exc, SimulationError) or NONFINITE_MESSAGE not in str(exc):
-            raise
+    resp = ct.input_output_response(
+        run,
+        T,
+        U,
+        X0,
+        solve_ivp_method=method,
+        solve_ivp_kwargs={"dt": step} if fixed else {},
+        ignore_errors=True,
+    )
+    if not resp.success:
+        # The solver stopped at the first step it could not complete (a non-finite
+        # state): the response holds the steps before it.
+        k = min(resp.time.size, T.size - 1)
         raise SimulationError(
-            f"{exc}; states {plan.state_labels}".replace("solve_ivp failed: ", "")
-        ) from None
+            f"{resp.message}; states {plan.state_labels}".replace("solve_ivp failed: ", ""),
+            time=float(T[k]),
+        )
     if ext.callable:
         resp.u = ext.on_grid(T)
     bad = ~np.isfinite(resp.outputs.reshape(resp.noutputs, -1))
     if bad.any():
         j = int(np.argmax(bad.any(axis=0)))
         names = [plan.output_labels[i] for i in np.flatnonzero(bad[:, j])]
-        raise SimulationError(f"non-finite output {names} at t = {resp.time[j]:.6g} s")
+        raise SimulationError(
+            f"non-finite output {names} at t = {resp.time[j]:.6g} s", time=float(resp.time[j])
+        )
     return resp

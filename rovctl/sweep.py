@@ -14,7 +14,6 @@ from __future__ import annotations
 
 import os
 import pickle
-import sys
 import warnings
 from collections.abc import Callable, Mapping, Sequence
 from concurrent.futures import Executor, ProcessPoolExecutor, as_completed
@@ -27,6 +26,7 @@ from . import _validation as V
 from ._validation import TheoremConditionWarning
 from .batch import AUTO, BatchResult, check_settings, run_batch, warn_nonfinite
 from .plan import loop_plan
+from .progress import progress_bar
 from .records import RunTable
 
 __all__ = ["SweepResult", "sweep"]
@@ -230,16 +230,6 @@ def _executor(executor, n_chunks):
     )
 
 
-def _progress(progress, total):
-    show = sys.stderr.isatty() if progress is None else bool(progress)
-    if not show:
-        return None
-    from tqdm import tqdm
-
-    # "More than a moment": with automatic progress the bar appears after 1 s.
-    return tqdm(total=total, unit="run", file=sys.stderr, delay=1.0 if progress is None else 0)
-
-
 def _samples(n_samples, n_runs) -> int | None:
     if n_runs is not None:
         if n_samples is not None:
@@ -436,7 +426,7 @@ def sweep(
     except TypeError:
         close()
         raise
-    bar = _progress(progress, total)
+    bar = progress_bar(progress, total, "sweep", "run")
     results: list[BatchResult | None] = [None] * len(tasks)
     try:
         if pool is None:

@@ -19,15 +19,17 @@ from .controllers import CONTROLLERS, controller
 from .loops import tracking_loop
 from .metrics import chattering_index, performance
 from .plants import rov_pitch_plant
+from .progress import progress_bar
+from .records import AliasDict
 from .signals import state_disturbance, thesis_reference
 from .simulation import simulate
 
 __all__ = [
     "DESIGNS",
+    "TABLE_RTOL",
     "THESIS_DT",
     "THESIS_T_FINAL",
     "THESIS_X0",
-    "TOLERANCE",
     "reproduce_table_5_1",
     "table_5_1",
     "thesis_loop",
@@ -45,8 +47,8 @@ THESIS_T_FINAL = 20.0
 THESIS_DT = 1e-3
 """Step of Simulink's ode4 in the thesis, s."""
 
-TOLERANCE = {"NTSMC1": 1e-4, "NTSMC2": 1e-2, "ANTSMC1": 1e-2, "ANTSMC2": 1e-2}
-"""Required relative agreement with Table 5.1 per design."""
+TABLE_RTOL = {"NTSMC1": 1e-4, "NTSMC2": 1e-2, "ANTSMC1": 1e-2, "ANTSMC2": 1e-2}
+"""Required relative agreement with Table 5.1 per design (formerly ``TOLERANCE``)."""
 
 CRITERIA = ("IAE_e1", "IAE_e2", "ITAE_e1", "ITAE_e2", "ISV")
 
@@ -103,7 +105,9 @@ def thesis_loop(design: str, **controller_kwargs) -> ct.InterconnectedSystem:
     )
 
 
-def reproduce_table_5_1(designs=DESIGNS, *, solver: str = "ode4", dt: float = THESIS_DT):
+def reproduce_table_5_1(
+    designs=DESIGNS, *, solver: str = "ode4", dt: float = THESIS_DT, progress: bool | None = None
+):
     """Run the thesis case for each design and compare with Table 5.1.
 
     Parameters
@@ -114,36 +118,57 @@ def reproduce_table_5_1(designs=DESIGNS, *, solver: str = "ode4", dt: float = TH
         Fixed-step solver name.
     dt : float, default 1e-3
         Step, s.
+    progress : bool, optional
+        Show a progress bar on stderr (default: when stderr is a terminal).
 
     Returns
     -------
     dict
         ``{design: {'measured': {...}, 'thesis': {...}, 'rel_diff': {...},
-        'max_rel_diff': float, 'tolerance': float, 'within_tolerance': bool,
+        'max_rel_diff': float, 'rtol': float, 'within_rtol': bool,
         'chattering': {...}, 'response': TimeResponseData}}``. Relative differences
         are ``(measured - thesis) / |thesis|``.
     """
     table = table_5_1()
     out = {}
     for name in designs:
-        key = name.upper()
-        if key.lower() not in CONTROLLERS:
+        if str(name).lower() not in CONTROLLERS:
             raise ValueError(f"design must be one of {list(DESIGNS)}, got {name!r}")
+    bar = progress_bar(progress, len(designs), "Table 5.1", "run")
+    for name in designs:
+        key = name.upper()
         resp = simulate(thesis_loop(key), THESIS_T_FINAL, dt=dt, solver=solver)
+        if bar is not None:
+            bar.update()
         perf = performance(resp)
         measured = {c: perf[c] for c in CRITERIA}
         thesis = table[key]
         rel = {c: (measured[c] - thesis[c]) / abs(thesis[c]) for c in CRITERIA}
         worst = max(abs(v) for v in rel.values())
         u = resp.outputs[list(resp.output_labels).index("u")]
-        out[key] = {
+        entry = {
             "measured": measured,
             "thesis": thesis,
             "rel_diff": rel,
             "max_rel_diff": worst,
-            "tolerance": TOLERANCE[key],
-            "within_tolerance": worst <= TOLERANCE[key],
+            "rtol": TABLE_RTOL[key],
+            "within_rtol": worst <= TABLE_RTOL[key],
             "chattering": chattering_index(resp.time, u).as_dict(),
             "response": resp,
         }
+        out[key] = AliasDict(entry, {"tolerance": "rtol", "within_tolerance": "within_rtol"})
+    if bar is not None:
+        bar.close()
     return out
+
+
+def __getattr__(name: str):
+    # Deprecated module attributes (documented under their former names).
+    if name == "TOLERANCE":
+        warnings.warn(
+            "thesis.TOLERANCE is deprecated; use TABLE_RTOL (a relative agreement)",
+            DeprecationWarning,
+            stacklevel=2,
+        )
+        return TABLE_RTOL
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

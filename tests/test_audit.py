@@ -33,7 +33,7 @@ def test_audit_super_twisting_errors_holds():
 
 
 def test_audit_same_seed_same_draws_any_chunk():
-    a = audit("sig_half", 9, 11, chunk=4)
+    a = audit("sig_half", 9, 11, chunk_size=4)
     b = audit("sig_half", 9, 11)
     assert [r["drawn"] for r in a.runs] == [r["drawn"] for r in b.runs]
     assert [r["measured"] for r in a.runs] == [r["measured"] for r in b.runs]
@@ -41,23 +41,29 @@ def test_audit_same_seed_same_draws_any_chunk():
 
 def test_audit_controller_structure_and_json():
     # short, coarse: only the structure is checked here (1000-run numbers: docs)
-    res = audit("ntsmc1", 3, 0, t_final=2.0, dt=1e-2, ranges={"theta": (4, 6), "c1": (0, 0.2)})
+    res = audit(
+        "ntsmc1", 3, 0, t_final=2.0, dt=1e-2, ranges={"plant_theta": (4, 6), "c1": (0, 0.2)}
+    )
     data = json.loads(json.dumps(res.as_dict()))
     assert data["design"] == "ntsmc1" and len(data["runs"]) == 3
     assert set(data["summary"]["bounds"]) == {"T_s", "T_r", "T"}
     run = data["runs"][0]
-    assert set(run["drawn"]) == {"theta", "c1"}
+    assert set(run["drawn"]) == {"plant_theta", "c1"}
     assert set(run["bounds"]["T_s"]) == {"value", "evaluates_to", "applicable"}
     # alpha_(2i-1) = 0.6: T_r never applicable; its failed condition is reported
     assert all(not r["bounds"]["T_r"]["applicable"] for r in data["runs"])
-    assert any("alpha_(2i-1) > 1" in c for c in run["failed_conditions"]["T_r"])
+    failed = run["failed_conditions"]["T_r"]
+    cond = next(c for c in failed if "alpha_(2i-1) > 1" in c["text"])
+    # a failed condition is data: the quantity, its value, the relation and the limit
+    assert cond["status"] == "fail" and cond["value"] == 0.6
+    assert cond["relation"] == ">" and cond["limit"] == 1.0
     assert "Audit of ntsmc1" in res.format_text()
 
 
 @pytest.mark.parametrize(
     "kwargs,needle",
     [
-        (dict(runs=0), "runs"),
+        (dict(runs=0), "n_runs"),
         (dict(seed=-1), "seed"),
         (dict(ranges={"x": (2.0, 1.0)}), "low 2 > high 1"),
         (dict(ranges={"nope": (0.0, 1.0)}), "unknown key"),
@@ -94,9 +100,7 @@ def test_cli_bounds_json_schema(capsys):
     assert set(data["bounds"]) == {"T_s", "T_r", "T"}
     for rec in data["bounds"].values():
         assert set(rec) >= {"value", "applicable", "conditions", "inputs", "evaluates_to"}
-        assert all(
-            c.split(":")[0] in {"pass", "fail", "assumed", "note"} for c in rec["conditions"]
-        )
+        assert all(c["status"] in {"pass", "fail", "assumed", "note"} for c in rec["conditions"])
     assert data["x0"] == [1.0, 0.0] and data["params"] == {"r": 0.4}
     assert not data["bounds"]["T_s"]["applicable"]  # Delta_m is not a constant
 
@@ -114,7 +118,7 @@ def test_cli_audit_json_and_plots(capsys, tmp_path):
 @pytest.mark.parametrize(
     "argv,needle",
     [
-        (["audit", "sig-half", "--runs", "0", "--seed", "1"], "runs must be"),
+        (["audit", "sig-half", "--runs", "0", "--seed", "1"], "n_runs must be"),
         (["audit", "sig-half", "--runs", "2", "--seed", "-1"], "seed must be"),
         (["audit", "sig-half", "--runs", "2", "--seed", "1", "--range", "x=3:1"], "low 3"),
         (["audit", "sig-half", "--runs", "2", "--seed", "1", "--range", "x3"], "NAME=LOW"),
@@ -133,5 +137,5 @@ def test_cli_bad_input_one_line_exit_2(capsys, argv, needle):
 def test_every_audit_design_is_accepted():
     assert len(AUDIT_DESIGNS) == 10
     for d in AUDIT_DESIGNS:
-        with pytest.raises(ValueError, match="runs"):
+        with pytest.raises(ValueError, match="n_runs"):
             audit(d, 0, 0)

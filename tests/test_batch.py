@@ -111,13 +111,13 @@ def test_single_block_closed_form():
         blk,
         T,
         x0=w0[:, None],
-        params={"tau": tau},
+        params={"fd_tau": tau},
         dt=dt,
-        errors=("qdot_f",),
+        errors=("qdot_hat",),
         control=None,
-        settling={"qdot_f": tol},
+        settling={"qdot_hat": tol},
     )
-    y = res.signal("qdot_f")
+    y = res.signal("qdot_hat")
     np.testing.assert_allclose(y, -(w0 / tau)[:, None] * np.exp(-res.time / tau[:, None]), 1e-10)
 
     def trapz_exp(c, lam):
@@ -125,11 +125,13 @@ def test_single_block_closed_form():
         return c * dt / 2 * (1 + r) / (1 - r) * (1 - r ** round(T / dt))
 
     np.testing.assert_allclose(
-        res.metrics["IAE_qdot_f"], trapz_exp(np.abs(w0) / tau, 1 / tau), 1e-9
+        res.metrics["IAE_qdot_hat"], trapz_exp(np.abs(w0) / tau, 1 / tau), 1e-9
     )
-    np.testing.assert_allclose(res.metrics["ISE_qdot_f"], trapz_exp(w0**2 / tau**2, 2 / tau), 1e-9)
+    np.testing.assert_allclose(
+        res.metrics["ISE_qdot_hat"], trapz_exp(w0**2 / tau**2, 2 / tau), 1e-9
+    )
     tstar = tau * np.log(np.abs(w0) / (tau * tol))
-    settle = res.metrics["settle_qdot_f"]
+    settle = res.metrics["settle_qdot_hat"]
     assert tstar[0] < T < tstar[1]  # run 0 settles within T, runs 1 and 2 do not
     assert tstar[0] <= settle[0] < tstar[0] + dt
     assert np.isinf(settle[1:]).all()

@@ -156,7 +156,7 @@ def test_filtered_derivative_sine_steady_state():
     tau, w = 0.05, 2.0
     src = rovctl.time_disturbance(lambda t: math.sin(w * t), outputs=["q"], name="src")
     der = rovctl.filtered_derivative(tau)
-    sys = ct.interconnect([src, der], inplist=[], outlist=["differentiator.qdot_f"])
+    sys = ct.interconnect([src, der], inplist=[], outlist=["differentiator.qdot_hat"])
     resp = rovctl.simulate(sys, 6.0, dt=1e-3)
     G = 1j * w / (1 + 1j * w * tau)
     t = resp.time

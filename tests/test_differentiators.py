@@ -34,7 +34,7 @@ def _errors(red, order, dt, t_final):
         [_source(SIGNAL[0]), red],
         connections=[["differentiator.q", "src.q"]],
         inplist=[],
-        outlist=[f"differentiator.z{i}" for i in range(order + 1)],
+        outlist=[f"differentiator.{y}" for y in red.output_labels],
         check_unused=False,
     )
     resp = rovctl.simulate(loop, t_final, dt=dt)
@@ -111,9 +111,23 @@ def test_second_order_highest_derivative_scales_like_tau():
     assert np.all(np.diff(errs[:, 0]) < 0) and np.all(np.diff(errs[:, 1]) < 0)
 
 
+def test_output_names_say_what_they_estimate():
+    # every rovctl differentiator calls the rate's derivative qdot_hat
+    assert rovctl.levant_differentiator(1).output_labels == ["q_hat", "qdot_hat"]
+    assert rovctl.levant_differentiator(2, inputs=["y"]).output_labels == [
+        "y_hat",
+        "ydot_hat",
+        "yddot_hat",
+    ]
+    assert rovctl.filtered_derivative().output_labels == ["qdot_hat"]
+    assert rovctl.levant_differentiator(1).state_labels == ["z0", "z1"]
+
+
 def test_bad_input():
     with pytest.raises(ValueError, match="order"):
         rovctl.levant_differentiator(0)
+    with pytest.raises(TypeError, match="order must be an integer"):
+        rovctl.levant_differentiator(1.5)
     with pytest.raises(ValueError, match="L must be > 0"):
         rovctl.levant_differentiator(1, 0.0)
     with pytest.raises(ValueError, match="lambdas must have"):
@@ -133,18 +147,19 @@ def test_as_the_realisable_derivative_of_ntsmc2(quiet):
     loop = rovctl.tracking_loop(
         rovctl.ntsmc2(),
         disturbance=rovctl.state_disturbance(),
-        derivative=(red, "z1"),
-        outputs=["qdot", "z1"],
+        derivative=red,  # its output qdot_hat feeds the controller's qdot
+        outputs=["qdot", "qdot_hat"],
     )
     assert "differentiator_z1" in loop.state_labels
     resp = rovctl.simulate(loop, 4.0, x0={"plant_theta": 5.0, "plant_q": -2.0})
     lab = list(resp.output_labels)
-    z1, qdot = resp.outputs[lab.index("z1")], resp.outputs[lab.index("qdot")]
+    z1, qdot = resp.outputs[lab.index("qdot_hat")], resp.outputs[lab.index("qdot")]
     late = resp.time >= 2.0
     # Levant (1998): after the transient |z1 - f'| <= mu1 L tau for sampling step tau;
     # L = 100 rad/s^3, tau = 1e-3 s: L tau = 0.1 rad/s^2, so 0.2 allows mu1 = 2.
     assert np.max(np.abs(z1[late] - qdot[late])) < 2 * 100.0 * 1e-3
     with pytest.raises(ValueError, match="not an output"):
         rovctl.tracking_loop(rovctl.ntsmc2(), derivative=(red, "z7"))
-    with pytest.raises(ValueError, match="exactly one output"):
-        rovctl.tracking_loop(rovctl.ntsmc2(), derivative=red)
+    two = rovctl.levant_differentiator(1, 100.0, outputs=["a", "b"])
+    with pytest.raises(ValueError, match="one output or an output named 'qdot_hat'"):
+        rovctl.tracking_loop(rovctl.ntsmc2(), derivative=two)

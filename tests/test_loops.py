@@ -61,7 +61,7 @@ def test_fused_evaluation_equals_python_control(design, quiet):
         0.0,
         rovctl.default_initial_state(loop),
         solve_ivp_method=rovctl.ODE4,
-        solve_ivp_kwargs={"step": 1e-3},
+        solve_ivp_kwargs={"dt": 1e-3},
     )
     assert fast.output_labels == ref.output_labels
     np.testing.assert_array_equal(fast.time, ref.time)

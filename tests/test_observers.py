@@ -15,7 +15,7 @@ import scipy.linalg
 
 import rovctl
 from rovctl._block import Block
-from rovctl.observer_cases import OBSERVER_TOLERANCE, reproduce_observer
+from rovctl.observer_cases import OBSERVER_TOL, reproduce_observer
 
 ROV_F, ROV_G = rovctl.rov_pitch_model()
 
@@ -103,7 +103,7 @@ def test_thesis_observer_callables_and_relations():
 
 
 def test_super_twisting_equations_by_hand():
-    obs = rovctl.super_twisting_observer(ROV_F, ROV_G, 1, f_plus=1.0, alpha1=7.0, alpha2=2.0)
+    obs = rovctl.super_twisting_observer(ROV_F, ROV_G, 1, f_plus=1.0, k1=7.0, k2=2.0)
     # x = 1, xhat = 0.75: e = x - xhat = 0.25, |e|^(1/2) = 0.5; vhat = 2, u = 0.5
     d = obs.dynamics(0.0, [0.75, 2.0], [1.0, 0.5])
     assert d[0] == pytest.approx(2.0 + 7.0 * 0.5, rel=1e-14)
@@ -115,25 +115,28 @@ def test_super_twisting_equations_by_hand():
 
 
 def test_super_twisting_conditions_by_hand():
-    # alpha1_min = sqrt(2 / (alpha2 - f+)) (alpha2 + f+) = sqrt(2 / 1) * 3 for (2, 1)
+    # k1_min = sqrt(2 / (k2 - f+)) (k2 + f+) = sqrt(2 / 1) * 3 for (2, 1)
     c = rovctl.super_twisting_conditions(5.0, 2.0, 1.0)
-    assert c["alpha1_min"] == pytest.approx(3.0 * math.sqrt(2.0))
+    assert c["k1_min"] == pytest.approx(3.0 * math.sqrt(2.0))
     r = 5.0 / (3.0 * math.sqrt(2.0))
     assert c["holds"] and c["p_max"] == pytest.approx((r - 1) / (r + 1))
     assert not rovctl.super_twisting_conditions(4.0, 2.0, 1.0)["holds"]
-    assert rovctl.super_twisting_conditions(4.0, 1.0, 1.0)["alpha2_above_f_plus"] is False
+    assert rovctl.super_twisting_conditions(4.0, 1.0, 1.0)["k2_above_f_plus"] is False
+    # the former key names still answer, with a deprecation warning
+    with pytest.warns(DeprecationWarning, match="'alpha1_min' is deprecated"):
+        assert c["alpha1_min"] == c["k1_min"]
 
 
 def test_super_twisting_gain_checks():
     with warnings.catch_warnings():
         warnings.simplefilter("error", rovctl.TheoremConditionWarning)
-        rovctl.super_twisting_observer(ROV_F, ROV_G, 1, f_plus=1.0, alpha1=4.5, alpha2=2.0)
+        rovctl.super_twisting_observer(ROV_F, ROV_G, 1, f_plus=1.0, k1=4.5, k2=2.0)
     # Levant's gains 1.5 sqrt(f+), 1.1 f+ (the defaults) violate the sufficient condition
     with pytest.warns(rovctl.TheoremConditionWarning, match="Davila"):
         obs = rovctl.super_twisting_observer(ROV_F, ROV_G, 1, f_plus=4.0)
-    assert obs.params["st_alpha1"] == 3.0 and obs.params["st_alpha2"] == pytest.approx(4.4)
-    with pytest.raises(ValueError, match="st_alpha2 must exceed"):
-        rovctl.super_twisting_observer(ROV_F, ROV_G, 1, f_plus=2.0, alpha1=9.0, alpha2=2.0)
+    assert obs.params["st_k1"] == 3.0 and obs.params["st_k2"] == pytest.approx(4.4)
+    with pytest.raises(ValueError, match="st_k2 must exceed"):
+        rovctl.super_twisting_observer(ROV_F, ROV_G, 1, f_plus=2.0, k1=9.0, k2=2.0)
     with pytest.raises(ValueError, match="f_plus"):
         rovctl.super_twisting_observer(ROV_F, ROV_G, 1, f_plus=-1.0)
 
@@ -375,7 +378,7 @@ def test_vector_super_twisting_equals_independent_one_dof_observers(quiet):
 def test_super_twisting_reaches_the_band_and_stays(quiet):
     # xddot = u + d with u = sin t, d = 0.5 sin 2t: observer model f = 0, g = 1, so the
     # perturbation is F = d, |F| <= 0.5 < f+ = 1 (a known bound). Gains satisfying
-    # Davila et al.'s condition: alpha2 = 2 f+, alpha1 = 1.1 sqrt(2 / f+) 3 f+.
+    # Davila et al.'s condition: k2 = 2 f+, k1 = 1.1 sqrt(2 / f+) 3 f+.
     fp = 1.0
     a1, a2 = 1.1 * math.sqrt(2.0 / fp) * 3 * fp, 2 * fp
     assert rovctl.super_twisting_conditions(a1, a2, fp)["holds"]
@@ -384,7 +387,7 @@ def test_super_twisting_reaches_the_band_and_stays(quiet):
     )
     src = _source([math.sin, lambda t: 0.5 * math.sin(2 * t)], ["u", "d"])
     obs = rovctl.super_twisting_observer(
-        lambda x, v, m: [0.0], lambda x, m: [1.0], 1, f_plus=fp, alpha1=a1, alpha2=a2,
+        lambda x, v, m: [0.0], lambda x, m: [1.0], 1, f_plus=fp, k1=a1, k2=a2,
         inputs=["x[0]", "u"], name="obs",
     )  # fmt: skip
     loop = _loop([plant, src, obs], ["x[0]", "v[0]", "theta_hat", "q_hat"])
@@ -418,7 +421,7 @@ def test_observer_case_schema_and_initial_errors(case):
     ]
     for r in case.values():
         assert set(r["x"]) == set(r["v"]) == {"settled_at", "tail_max_abs_error"}
-        assert r["tolerance"] == OBSERVER_TOLERANCE
+        assert r["tol"] == OBSERVER_TOL
         resp = r["response"]
         # zero initial estimates against x(0) = 20, v(0) = -60
         assert _out(resp, "theta_hat")[0] - _out(resp, "theta")[0] == -20.0

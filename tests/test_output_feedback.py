@@ -67,8 +67,10 @@ def test_a_diverging_loop_names_the_time():
     )
     with pytest.raises(rovctl.SimulationError, match=r"t = ") as info:
         rovctl.simulate(loop, 3.0, dt=1e-3)
-    t_div = oc._diverged_at(info.value)
+    # the error carries the time as data, equal to the time its message names
+    t_div = info.value.time
     assert t_div is not None and 0.0 < t_div < 3.0
+    assert f"t = {t_div:.6g} s" in str(info.value)
 
 
 def test_output_feedback_loop_wiring_options(quiet):
@@ -81,9 +83,9 @@ def test_output_feedback_loop_wiring_options(quiet):
     resp = rovctl.simulate(loop, 0.2, dt=1e-3, x0={"plant_theta": 5.0, "plant_q": -2.0})
     w = resp.states[list(resp.state_labels).index("differentiator_w")]
     np.testing.assert_allclose(_out(resp, "acc"), (_out(resp, "q_hat") - w) / 0.05, rtol=1e-12)
-    with pytest.raises(ValueError, match="exactly one output"):
+    with pytest.raises(ValueError, match="one output or an output named 'qdot_hat'"):
         rovctl.output_feedback_loop(
-            rovctl.ntsmc2(), obs, derivative=rovctl.levant_differentiator()
+            rovctl.ntsmc2(), obs, derivative=rovctl.levant_differentiator(outputs=["a", "b"])
         )
 
 

@@ -1,0 +1,323 @@
+r"""The audit's design registry: which loop, which draws, which bands, which bounds.
+
+:func:`rovctl.audit.audit` and :func:`rovctl.audit.bounds_report` take a design by name
+(:data:`AUDIT_DESIGNS`) or a user's own loop. A registered design is an
+:class:`AuditDesign`:
+
+- ``ntsmc1``, ``ntsmc2``, ``antsmc1``, ``antsmc2``: the thesis's loops
+  (:func:`rovctl.thesis.thesis_loop`); bounds ``T_s``, ``T_r``, ``T`` of
+  :func:`rovctl.controller_bounds`. Default draws :data:`CONTROLLER_RANGES`.
+- ``thesis_observer``, ``thesis_observer_n1``, ``super_twisting``,
+  ``super_twisting_theorem_gains``: the observers of the section 5.3 case
+  (:func:`rovctl.observer_cases.case_observer`); bounds of eq. 4.10
+  (:func:`rovctl.observer_theorem_bounds`) or the super-twisting bound
+  (:func:`rovctl.super_twisting_bound`). Default draws :data:`OBSERVER_RANGES`.
+- ``sig_half`` and ``super_twisting_errors``: the reference systems of
+  :mod:`rovctl.reference_systems`, whose bounds are known to hold.
+
+A user's loop is audited as a controller design when it contains one of rovctl's four
+controllers (:func:`controller_part` finds it), with draws the user gives.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
+from functools import cache
+
+import control as ct
+
+from . import _validation as V
+from ._block import Block
+from .controllers import ControllerDesign
+from .observer_cases import OBSERVER_TOL
+from .reference_systems import sig_half_system, super_twisting_error_system
+
+__all__ = [
+    "AUDIT_DESIGNS",
+    "CONTROLLER_RANGES",
+    "CONTROLLER_TOL",
+    "OBSERVER_RANGES",
+    "AuditDesign",
+    "audit_design",
+    "controller_part",
+    "loop_design",
+]
+
+CONTROLLER_RANGES = {"plant_theta": (-6.0, 6.0), "plant_q": (-6.0, 6.0)}
+"""Default draws for the controller audits: initial pitch angle (rad) and rate (rad/s).
+
+The thesis's x(0) = (5, -2) lies inside. Further keys: any state label, a parameter
+(``a1``, ``b``: the plant's, so the controller keeps its model and the draws are model
+mismatch; ``c1``, ``c2``: the disturbance's; ``k``, ``eta1``, ...: the controller's), or
+``block.parameter``.
+"""
+
+CONTROLLER_TOL = 1e-3
+"""Default band for the controller audits and :func:`rovctl.audit.bounds_report`: 1e-3 for
+``e1`` (rad), ``e2`` (rad/s) and ``s``. Above the residual the thesis case leaves at the
+1 ms step on ``e1`` for NTSMC1/ANTSMC1 (1e-5...1e-4), below the one of the derivative
+designs (NTSMC2 ends at ~3e-3: its errors then do not settle into the band)."""
+
+OBSERVER_RANGES = {
+    "plant_theta": (10.0, 30.0),
+    "plant_q": (-80.0, -40.0),
+    "observer_theta_hat": (-5.0, 5.0),
+    "observer_q_hat": (-5.0, 5.0),
+}
+"""Default draws for the observer audits: plant initial angle/rate and the observer's
+initial estimates (the section 5.3 case is x(0) = (20, -60), estimates 0)."""
+
+KINDS = ("controller", "thesis_observer", "st_observer", "sig_half", "sta")
+"""The kinds of analysis an audited design gets."""
+
+CONTROLLER_SIGNALS = ("e1", "e2", "s", "u_r")
+"""Controller outputs the controller analysis reads (``h_hat`` too when adaptive)."""
+
+
+@dataclass(frozen=True)
+class AuditDesign:
+    """A design the audit knows: how to build its loop, what to draw, which bands.
+
+    Attributes
+    ----------
+    name : str
+        Registry name (or the user loop's name).
+    kind : str
+        Analysis it gets, one of :data:`KINDS`.
+    build : callable
+        Zero-argument function returning the loop.
+    ranges : dict of str to (float, float)
+        Default uniform draws: state labels or parameter keys.
+    t_final, dt : float
+        Default horizon and step, s.
+    tol : dict of str to float
+        Default settling bands per error (``e1``, ``e2``, ``s``; ``x``, ``v``; ...).
+    bound_keys : tuple of str
+        The bounds the analysis reports.
+    signals : dict of str to str
+        Role -> signal name in the loop (``'block.signal'`` or a loop output).
+    controller : ControllerDesign or None
+        The controller design, for controller kinds.
+    """
+
+    name: str
+    kind: str
+    build: Callable
+    ranges: dict
+    t_final: float
+    dt: float
+    tol: dict
+    bound_keys: tuple
+    signals: dict = field(default_factory=dict)
+    controller: ControllerDesign | None = None
+
+
+def _controller_signals(block_name: str, design: ControllerDesign, loop) -> dict:
+    """Signals of the controller analysis in a loop holding controller ``block_name``."""
+    sig = {role: f"{block_name}.{role}" for role in CONTROLLER_SIGNALS}
+    if design.adaptive:
+        sig["h_hat"] = f"{block_name}.h_hat"
+    for role in ("theta", "q", "qdot_d"):
+        sig[role] = f"{block_name}.{role}"
+    if design.surface == "derivative":
+        sig["qdot"] = f"{block_name}.qdot"
+    elif "qdot" in loop.output_labels:
+        sig["qdot"] = "qdot"  # the plant's acceleration (the integral surface's s')
+    return sig
+
+
+def controller_part(loop: ct.NonlinearIOSystem) -> tuple[str, ControllerDesign]:
+    """Find the rovctl controller in a loop.
+
+    Parameters
+    ----------
+    loop : control.NonlinearIOSystem
+        A loop (or a lone controller block).
+
+    Returns
+    -------
+    tuple
+        ``(block name, ControllerDesign)``.
+
+    Raises
+    ------
+    ValueError
+        When the loop holds no rovctl controller, or more than one.
+    """
+    subs = list(loop.syslist) if isinstance(loop, ct.InterconnectedSystem) else [loop]
+    found = [
+        (s.name, s.design)
+        for s in subs
+        if isinstance(s, Block) and isinstance(s.design, ControllerDesign)
+    ]
+    if len(found) != 1:
+        what = "no rovctl controller" if not found else f"{len(found)} controllers"
+        raise ValueError(
+            f"loop {loop.name!r} holds {what}; the audit of a loop analyses one of "
+            "rovctl.ntsmc1/ntsmc2/antsmc1/antsmc2 (its bounds are Theorems 1-4)"
+        )
+    return found[0]
+
+
+def loop_design(loop: ct.NonlinearIOSystem, ranges: Mapping | None) -> AuditDesign:
+    """Return the :class:`AuditDesign` of a user's loop holding a rovctl controller.
+
+    Parameters
+    ----------
+    loop : control.NonlinearIOSystem
+        The loop.
+    ranges : mapping or None
+        Its draws (required: rovctl cannot guess the user's state names).
+
+    Returns
+    -------
+    AuditDesign
+        Kind ``'controller'``, horizon 20 s, step 1e-3 s, band :data:`CONTROLLER_TOL`.
+    """
+    name, design = controller_part(loop)
+    if not ranges:
+        raise ValueError(
+            f"ranges: give the draws for loop {loop.name!r} (state labels "
+            f"{list(loop.state_labels)} or parameters), e.g. {{'plant_theta': (-1, 1)}}"
+        )
+    return AuditDesign(
+        name=loop.name,
+        kind="controller",
+        build=lambda: loop,
+        ranges=dict(ranges),
+        t_final=20.0,
+        dt=1e-3,
+        tol={"e1": CONTROLLER_TOL, "e2": CONTROLLER_TOL, "s": CONTROLLER_TOL},
+        bound_keys=("T_s", "T_r", "T"),
+        signals=_controller_signals(name, design, loop),
+        controller=design,
+    )
+
+
+def _thesis_controller(design: str) -> AuditDesign:
+    from .controllers import CONTROLLERS
+    from .thesis import thesis_loop
+
+    def build():
+        return thesis_loop(design)
+
+    return AuditDesign(
+        name=design,
+        kind="controller",
+        build=build,
+        ranges=dict(CONTROLLER_RANGES),
+        t_final=20.0,
+        dt=1e-3,
+        tol={"e1": CONTROLLER_TOL, "e2": CONTROLLER_TOL, "s": CONTROLLER_TOL},
+        bound_keys=("T_s", "T_r", "T"),
+        signals=_controller_signals("controller", CONTROLLERS[design], build()),
+        controller=CONTROLLERS[design],
+    )
+
+
+def _observer(kind_name: str, kind: str, t_final: float, keys: tuple) -> AuditDesign:
+    def build():
+        from .observer_cases import case_observer, observer_case_loop
+
+        return observer_case_loop(case_observer(kind_name))
+
+    return AuditDesign(
+        name=kind_name,
+        kind=kind,
+        build=build,
+        ranges=dict(OBSERVER_RANGES),
+        t_final=t_final,
+        dt=1e-3,
+        tol=dict(OBSERVER_TOL),
+        bound_keys=keys,
+        signals={
+            "x": "theta",
+            "v": "q",
+            "x_hat": "theta_hat",
+            "v_hat": "q_hat",
+            "d": "d",
+            "observer": "observer",
+            "plant": "plant",
+        },
+    )
+
+
+_THESIS_OBS_KEYS = ("lemma_4_3", "lemma_4_1", "lemma_4_2", "lemma_4_3_substitute")
+
+
+def _registry() -> dict[str, AuditDesign]:
+    out = {d: _thesis_controller(d) for d in ("ntsmc1", "ntsmc2", "antsmc1", "antsmc2")}
+    for o in ("thesis_observer", "thesis_observer_n1"):
+        out[o] = _observer(o, "thesis_observer", 30.0, _THESIS_OBS_KEYS)
+    for o in ("super_twisting", "super_twisting_theorem_gains"):
+        out[o] = _observer(o, "st_observer", 20.0, ("super_twisting",))
+    out["sig_half"] = AuditDesign(
+        name="sig_half",
+        kind="sig_half",
+        build=sig_half_system,
+        ranges={"x": (-4.0, 4.0)},
+        t_final=6.0,
+        dt=1e-3,
+        tol={"x": 1e-3},
+        bound_keys=("lemma_3_1",),
+        signals={"x": "x"},
+    )
+    out["super_twisting_errors"] = AuditDesign(
+        name="super_twisting_errors",
+        kind="sta",
+        build=super_twisting_error_system,
+        ranges={"e1": (-2.0, 2.0), "e2": (-2.0, 2.0), "phase": (0.0, 2.0 * math.pi)},
+        t_final=15.0,
+        dt=1e-4,
+        tol={"e1": 1e-4, "e2": 1e-2},
+        bound_keys=("super_twisting",),
+        signals={"e1": "e1", "e2": "e2"},
+    )
+    return out
+
+
+AUDIT_DESIGNS = (
+    "ntsmc1",
+    "ntsmc2",
+    "antsmc1",
+    "antsmc2",
+    "thesis_observer",
+    "thesis_observer_n1",
+    "super_twisting",
+    "super_twisting_theorem_gains",
+    "sig_half",
+    "super_twisting_errors",
+)
+"""Designs :func:`rovctl.audit.audit` accepts by name."""
+
+
+@cache
+def _cached_registry() -> dict[str, AuditDesign]:
+    return _registry()
+
+
+def audit_design(design: str) -> AuditDesign:
+    """Return a registered design by name (case-insensitive, ``-`` or ``_``).
+
+    Parameters
+    ----------
+    design : str
+        One of :data:`AUDIT_DESIGNS`.
+
+    Returns
+    -------
+    AuditDesign
+        The design.
+
+    Raises
+    ------
+    ValueError
+        For an unknown name.
+    """
+    if not isinstance(design, str):
+        raise TypeError(f"design must be a name or a loop, got {type(design).__name__}")
+    key = design.lower().replace("-", "_")
+    V.one_of("design", key, AUDIT_DESIGNS)
+    return _cached_registry()[key]
