@@ -3,14 +3,8 @@
 The public names are re-exported here explicitly; see the API reference.
 """
 
-from ._math import sgn, sig
-from ._validation import (
-    FeedthroughError,
-    PerRunFallbackWarning,
-    SimulationError,
-    TheoremConditionWarning,
-)
 from .audit import AuditResult, bounds_report
+from .backend import sgn, sig
 from .batch import BatchResult, simulate_batch
 from .bounds import (
     controller_bounds,
@@ -21,7 +15,15 @@ from .bounds import (
     observer_theorem_bounds,
     super_twisting_bound,
 )
-from .controllers import CONTROLLERS, antsmc1, antsmc2, controller, ntsmc1, ntsmc2
+from .controllers import (
+    CONTROLLERS,
+    ControllerDesign,
+    antsmc1,
+    antsmc2,
+    controller,
+    ntsmc1,
+    ntsmc2,
+)
 from .convergence import ConvergenceResult, classify_convergence, measured_settling, reaching_time
 from .differentiators import filtered_derivative, levant_differentiator
 from .feedthrough import declare_feedthrough
@@ -48,6 +50,12 @@ from .signals import (
 from .simulation import default_initial_state, simulate
 from .solvers import ODE1, ODE2, ODE3, ODE4, ODE5, fixed_grid
 from .sweep import SweepResult, sweep
+from .validation import (
+    FeedthroughError,
+    PerRunFallbackWarning,
+    SimulationError,
+    TheoremConditionWarning,
+)
 
 __version__ = "0.1.0"
 
@@ -61,6 +69,7 @@ __all__ = [
     "AuditResult",
     "BatchResult",
     "ChatteringIndex",
+    "ControllerDesign",
     "ConvergenceResult",
     "FeedthroughError",
     "PerRunFallbackWarning",

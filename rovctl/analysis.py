@@ -20,7 +20,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ._math import ARRAY
+from .backend import ARRAY
 from .bounds import controller_bounds
 from .controllers import (
     derivative_surface,

@@ -25,8 +25,7 @@ from dataclasses import dataclass, field
 import control as ct
 import numpy as np
 
-from . import _validation as V
-from ._validation import TheoremConditionWarning
+from . import validation as V
 from .analysis import ANALYZERS, Chunk, error_envelope_signal
 from .batch import run_batch
 from .convergence import KINDS, classify_convergence
@@ -44,6 +43,7 @@ from .progress import progress_bar
 from .records import jsonable
 from .reference_systems import sig_half_system, super_twisting_error_system
 from .reports import format_audit, format_bounds_report, format_bounds_table
+from .validation import TheoremConditionWarning
 
 __all__ = [
     "AUDIT_DESIGNS",
@@ -373,7 +373,7 @@ def audit(
     dt: float | None = None,
     tol: float | Mapping[str, float] | None = None,
     decimate: int = 10,
-    chunk_size: int = 250,
+    chunk_size: int = 1000,
     progress: bool | None = None,
     runs: int | None = None,
     chunk: int | None = None,
@@ -409,8 +409,10 @@ def audit(
     decimate : int, default 10
         Keep every `decimate`-th sample of the time series for the per-run analysis
         (the settling times of the batch use the full grid); >= 1.
-    chunk_size : int, default 250
-        Runs per :func:`rovctl.simulate_batch` call (bounds memory); >= 1.
+    chunk_size : int, default 1000
+        Runs per :func:`rovctl.simulate_batch` call, >= 1: larger chunks cost less per
+        run (the engine's per-step overhead is shared), smaller ones bound the memory of
+        the kept series (about 8 signals x 2000 samples x 8 bytes per run).
     progress : bool, optional
         Show a tqdm progress bar on stderr; default only when stderr is a terminal.
     runs : int, optional

@@ -30,7 +30,7 @@ from dataclasses import dataclass, field
 import control as ct
 import numpy as np
 
-from . import _validation as V
+from . import validation as V
 from .inputs import ExternalInputs
 from .plan import LoopPlan, loop_plan
 from .progress import progress_bar

@@ -34,7 +34,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ._validation import TheoremConditionWarning
+from .validation import TheoremConditionWarning
 
 __all__ = ["STATUSES", "BoundRecord", "Checks", "Condition", "safe_value"]
 

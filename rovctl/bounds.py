@@ -17,8 +17,7 @@ from functools import cache
 
 import numpy as np
 
-from . import _validation as V
-from ._validation import TheoremConditionWarning
+from . import validation as V
 from .bound_record import BoundRecord, Checks, safe_value
 from .lemmas import (
     lemma_3_1_bound,
@@ -28,6 +27,7 @@ from .lemmas import (
     lemma_4_3_bound,
 )
 from .observer_bounds import observer_theorem_bounds, super_twisting_bound
+from .validation import TheoremConditionWarning
 
 __all__ = [
     "controller_bounds",

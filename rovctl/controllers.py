@@ -13,7 +13,7 @@ ANTSMC2       derivative (3.46)      :math:`\dot u_r`, adaptive       Theorem 4,
 
 All four share the equivalent control (3.7) and the control input
 :math:`u = (u_r + u_{eq})/\hat b`. The equations below are written once, for the
-backend namespace ``m`` of :mod:`rovctl._math`, and every path (python-control
+backend namespace ``m`` of :mod:`rovctl.backend`, and every path (python-control
 simulation, batch evaluation, tests) calls these same functions.
 """
 
@@ -24,9 +24,9 @@ import warnings
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
-from . import _validation as V
-from ._block import Block, signal_names
-from ._math import sigpow
+from . import validation as V
+from .backend import sigpow
+from .block import Block, signal_names
 
 __all__ = [
     "CONTROLLERS",

@@ -27,6 +27,7 @@ or an accelerating decay that never reaches a floor are "undetermined".
 from __future__ import annotations
 
 import math
+import warnings
 from dataclasses import asdict, dataclass, field
 
 import numpy as np
@@ -68,6 +69,12 @@ class ConvergenceResult:
         The floor level used (given, or estimated), in the signal's unit.
     evidence : str
         One sentence saying why.
+    reason : str
+        The same as a code, for programs: ``'exponential'``, ``'polynomial'``,
+        ``'finite_time'``, ``'finite_time_unresolved'``, ``'no_decay'``,
+        ``'band_floor'``, ``'too_short'``, ``'zero_signal'``, ``'too_few_decades'``,
+        ``'too_few_crossings'``, ``'ambiguous_trend'``, ``'no_floor'``,
+        ``'floor_time_mismatch'``.
     details : dict
         Numbers behind the decision: decades of decay, level step, gap slope
         ``kappa`` per decade and its standard error, crossings used, ...
@@ -80,6 +87,7 @@ class ConvergenceResult:
     floor: float | None = None
     evidence: str = ""
     details: dict = field(default_factory=dict)
+    reason: str = ""
 
     def as_dict(self) -> dict:
         """Return the fields as a plain dict (for JSON)."""
@@ -172,18 +180,23 @@ def classify_convergence(
     n = t.size
     if n < 16:
         return ConvergenceResult(
-            "undetermined", evidence=f"too short a record ({n} samples; at least 16 needed)"
+            "undetermined",
+            reason="too_short",
+            evidence=f"too short a record ({n} samples; at least 16 needed)",
         )
     env = np.maximum.accumulate(a[::-1])[::-1]
     amp = float(env[0])
     if amp == 0.0:
-        return ConvergenceResult("undetermined", evidence="the signal is identically zero")
+        return ConvergenceResult(
+            "undetermined", reason="zero_signal", evidence="the signal is identically zero"
+        )
     q = max(1, n // 4)
     head, tail = float(a[:q].max()), float(a[-q:].max())
     details: dict = {"amplitude": amp, "tail_to_head": tail / head if head > 0 else math.inf}
     if head == 0.0 or tail >= 0.9 * head:
         return ConvergenceResult(
             "not converging",
+            reason="no_decay",
             evidence=(
                 f"the largest |x| over the last quarter ({tail:.3g}) is "
                 f"{tail / head if head else math.inf:.2f} times that over the first quarter"
@@ -202,6 +215,7 @@ def classify_convergence(
         details["residual"] = resid
         return ConvergenceResult(
             "not converging",
+            reason="band_floor",
             evidence=(
                 f"the envelope settles into a band of {resid:.3g} ({100 * resid / amp:.2g} % "
                 "of its start) and stays there"
@@ -231,6 +245,7 @@ def classify_convergence(
         return ConvergenceResult(
             "undetermined",
             floor=level_floor,
+            reason="too_few_decades",
             evidence=(
                 f"only {decades:.2f} decades of decay above the floor "
                 f"(at least {min_decades:g} needed)"
@@ -241,7 +256,7 @@ def classify_convergence(
     res = _from_levels(
         t, env, amp, decades, 16, level_floor, t_floor, reached, floor, dict(details)
     )
-    if res.kind == "undetermined" and "ambiguous" in res.evidence:
+    if res.kind == "undetermined" and res.reason == "ambiguous_trend":
         # A staircase envelope (oscillating decay) makes fine level steps noisy: retry with
         # coarser steps, each spanning several of its stairs.
         coarse = _from_levels(
@@ -276,6 +291,7 @@ def _from_levels(t, env, amp, decades, nlev, level_floor, t_floor, reached, floo
                 "finite-time",
                 settle_time=t_floor if t_floor is not None else float(tc[-1]),
                 floor=level_floor,
+                reason="finite_time_unresolved",
                 evidence=(
                     f"the envelope falls {unresolved_decades:.1f} decades faster than the "
                     "sampling resolves and stays at the floor"
@@ -285,6 +301,7 @@ def _from_levels(t, env, amp, decades, nlev, level_floor, t_floor, reached, floo
         return ConvergenceResult(
             "undetermined",
             floor=level_floor,
+            reason="too_few_crossings",
             evidence=f"only {gaps_used.size} resolved level crossings",
             details=details,
         )
@@ -302,6 +319,7 @@ def _from_levels(t, env, amp, decades, nlev, level_floor, t_floor, reached, floo
         return ConvergenceResult(
             "undetermined",
             floor=level_floor,
+            reason="ambiguous_trend",
             evidence=(
                 f"the trend of the level-crossing gaps is ambiguous (kappa = {kappa:.2f} "
                 f"± {se_k:.2f} per decade)"
@@ -313,6 +331,7 @@ def _from_levels(t, env, amp, decades, nlev, level_floor, t_floor, reached, floo
             return ConvergenceResult(
                 "undetermined",
                 floor=level_floor,
+                reason="no_floor",
                 evidence=(
                     "accelerating decay, but the envelope does not reach the given floor"
                     if floor is not None
@@ -332,6 +351,7 @@ def _from_levels(t, env, amp, decades, nlev, level_floor, t_floor, reached, floo
             return ConvergenceResult(
                 "undetermined",
                 floor=level_floor,
+                reason="floor_time_mismatch",
                 evidence=(
                     f"accelerating decay (kappa = {kappa:.2f}/decade), but the extrapolated "
                     f"settling time {extrap:.3g} s disagrees with the time the floor is "
@@ -345,6 +365,7 @@ def _from_levels(t, env, amp, decades, nlev, level_floor, t_floor, reached, floo
             exponent=qexp,
             settle_time=t_floor if t_floor is not None else float(tc[-1]),
             floor=level_floor,
+            reason="finite_time",
             evidence=(
                 f"the time per decade shrinks (kappa = {kappa:.2f}/decade, |x| ~ (T-t)^"
                 f"{qexp:.2g}) and the envelope reaches the floor and stays"
@@ -357,6 +378,7 @@ def _from_levels(t, env, amp, decades, nlev, level_floor, t_floor, reached, floo
             "polynomial",
             exponent=p,
             floor=level_floor,
+            reason="polynomial",
             evidence=(f"the time per decade grows (kappa = {kappa:.2f}/decade): |x| ~ t^-{p:.3g}"),
             details=details,
         )
@@ -366,6 +388,7 @@ def _from_levels(t, env, amp, decades, nlev, level_floor, t_floor, reached, floo
         "exponential",
         rate=float(lam),
         floor=level_floor,
+        reason="exponential",
         evidence=(
             f"constant time per decade (kappa = {kappa:.3f}/decade): |x| ~ e^-{lam:.4g} t"
             + (f", down to a floor of {level_floor:.3g}" if reached else "")
@@ -432,23 +455,37 @@ def measured_settling(response, signal: str, tol: float):
     return settling_time(t, y, float(tol))
 
 
-def reaching_time(response, tol: float, *, signal: str = "s"):
+def reaching_time(response, signal: str = "s", tol: float | None = None):
     """Reaching time of the sliding variable: settling time of ``s`` to ``|s| <= tol``.
+
+    The same call as :func:`measured_settling` with the sliding variable as the default
+    signal.
 
     Parameters
     ----------
     response : control.TimeResponseData or batch result
         As for :func:`measured_settling`.
-    tol : float
-        Band half-width for ``s``; > 0.
     signal : str, default 's'
         Name of the sliding-variable output.
+    tol : float
+        Band half-width for ``s``; > 0. (Passing it second, ``reaching_time(resp,
+        1e-3)``, the former order, still works with a deprecation warning.)
 
     Returns
     -------
     float or numpy.ndarray
         Reaching time in s (``inf`` if ``s`` ends outside the band).
     """
+    if not isinstance(signal, str):
+        warnings.warn(
+            "reaching_time(response, tol) is deprecated; use reaching_time(response, "
+            "signal, tol) (the order of measured_settling)",
+            DeprecationWarning,
+            stacklevel=2,
+        )
+        signal, tol = ("s" if tol is None else tol), signal
+    if tol is None:
+        raise TypeError("reaching_time: tol (the band half-width) is required")
     return measured_settling(response, signal, tol)
 
 

@@ -28,8 +28,8 @@ from functools import cache
 
 import control as ct
 
-from . import _validation as V
-from ._block import Block
+from . import validation as V
+from .block import Block
 from .controllers import ControllerDesign
 from .observer_cases import OBSERVER_TOL
 from .reference_systems import sig_half_system, super_twisting_error_system

@@ -11,9 +11,9 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
-from . import _validation as V
-from ._block import Block, signal_names
-from ._math import sigpow
+from . import validation as V
+from .backend import sigpow
+from .block import Block, signal_names
 
 __all__ = ["LEVANT_LAMBDAS", "derivative_names", "filtered_derivative", "levant_differentiator"]
 

@@ -2,7 +2,7 @@
 
 :func:`evaluator` turns a :class:`rovctl.plan.LoopPlan` into the function that computes a
 loop's signals and state derivative at one time, visiting the subsystems in the plan's
-order. rovctl blocks run their own kernels with the backend of :mod:`rovctl._math`;
+order. rovctl blocks run their own kernels with the backend of :mod:`rovctl.backend`;
 other systems run through their ``updfcn`` / ``outfcn`` -- with 1-D arrays for one run,
 and for a batch with states of shape ``(nstates, n_runs)`` when a probe shows that they
 broadcast over that trailing axis (run by run otherwise, with a warning).
@@ -10,14 +10,15 @@ broadcast over that trailing axis (run by run otherwise, with a warning).
 
 from __future__ import annotations
 
+import operator
 import warnings
 from collections.abc import Callable
 
 import numpy as np
 
-from . import _validation as V
-from ._math import SCALAR
-from ._validation import FeedthroughError, PerRunFallbackWarning
+from . import validation as V
+from .backend import SCALAR
+from .validation import FeedthroughError, PerRunFallbackWarning
 
 __all__ = [
     "BatchContext",
@@ -54,10 +55,17 @@ def combination(terms) -> Callable:
 
 
 def _gatherer(part) -> Callable:
+    """Return ``g(Y, E) -> the subsystem's inputs`` (a sequence, one entry per input)."""
     srcs = part.inputs
     if all(len(s) == 1 and s[0][0] == 1.0 and s[0][1] == "y" for s in srcs):
         idx = [s[0][2] for s in srcs]
-        return lambda Y, E: [Y[j] for j in idx]
+        if not idx:
+            return lambda Y, E: ()
+        if len(idx) == 1:
+            j = idx[0]
+            return lambda Y, E: (Y[j],)
+        pick = operator.itemgetter(*idx)
+        return lambda Y, E: pick(Y)
     getters = [combination(s) for s in srcs]
     return lambda Y, E: [g(Y, E) for g in getters]
 
@@ -93,18 +101,20 @@ def evaluator(plan, kernels, blk_params, m, ctx):
         fn = step_k if ev.combined else out_k
         if ev.combined:
             stepped.add(ev.part)
+        kind = _COMBINED if ev.combined else (_CHECKED if ev.check else _OUTPUT)
         g, p = gathers[ev.part], blk_params[ev.part]
-        steps.append((*part.xs, *part.ys, fn, g, p, ev.combined, ev.check, ev.part))
+        steps.append((kind, slice(*part.xs), slice(*part.ys), fn, g, p, ev.check, ev.part))
     steps = tuple(steps)
     dyns = tuple(
-        (*part.xs, kernels[part.index][1], gathers[part.index], blk_params[part.index], part.index)
+        (slice(*part.xs), kernels[part.index][1], gathers[part.index], blk_params[part.index])
         for part in parts
         if part.system.nstates and part.index not in stepped
     )
+    dyn_parts = [part.index for part in parts if part.system.nstates and part.index not in stepped]
     scalar = m is SCALAR
     clear = getattr(m, "clear", None)
 
-    def stale(t, i, lo, check, old, new):
+    def stale(t, i, check, old, new):
         part = parts[i]
         for k in check:
             if not _same_value(old[k], new[k]):
@@ -121,26 +131,27 @@ def evaluator(plan, kernels, blk_params, m, ctx):
         Y = [0.0] * ny
         u = None
         i = -1
+        d = -1
         try:
-            for a, b, lo, hi, fn, g, p, combined, check, i in steps:
+            for kind, xs, ys, fn, g, p, check, i in steps:
                 u = g(Y, E)
-                if combined:
-                    dx, y = fn(t, xl[a:b], u, p, m)
-                    DX[a:b] = dx
-                    Y[lo:hi] = y
-                elif check:
-                    y = fn(t, xl[a:b], u, p, m)
-                    stale(t, i, lo, check, Y[lo:hi], y)
-                    Y[lo:hi] = y
+                if kind is _OUTPUT:
+                    Y[ys] = fn(t, xl[xs], u, p, m)
+                elif kind is _COMBINED:
+                    DX[xs], Y[ys] = fn(t, xl[xs], u, p, m)
                 else:
-                    Y[lo:hi] = fn(t, xl[a:b], u, p, m)
+                    y = fn(t, xl[xs], u, p, m)
+                    stale(t, i, check, Y[ys], y)
+                    Y[ys] = y
             if with_dynamics:
-                for a, b, fn, g, p, i in dyns:  # noqa: B007 (i: for the except)
+                for d, (xs, fn, g, p) in enumerate(dyns):  # noqa: B007 (d: for the except)
                     u = g(Y, E)
-                    DX[a:b] = fn(t, xl[a:b], u, p, m)
+                    DX[xs] = fn(t, xl[xs], u, p, m)
         except V.NONFINITE_ERRORS as exc:
             if not scalar:
                 raise
+            if d >= 0:
+                i = dyn_parts[d]
             part = parts[i] if i >= 0 else None
             xs = xl[part.xs[0] : part.xs[1]] if part is not None else xl
             err = V.nonfinite_error(exc, t, xs, u if u is not None else [])
@@ -173,6 +184,9 @@ def evaluator(plan, kernels, blk_params, m, ctx):
         return evaluate(t, xl, E, DX)
 
     return rhs_array
+
+
+_OUTPUT, _COMBINED, _CHECKED = "output", "combined", "checked"
 
 
 class _RowWriter:

@@ -1,6 +1,6 @@
 """Which inputs each output of a system reads directly (its feedthrough map).
 
-rovctl's blocks declare theirs (:attr:`rovctl._block.Block.depends`, checked against the
+rovctl's blocks declare theirs (:attr:`rovctl.block.Block.depends`, checked against the
 equations by a test). For any other system -- a user's ``control.nlsys``, a linear
 ``control.ss`` -- :func:`probe_feedthrough` finds it by evaluating the output function,
 and :func:`declare_feedthrough` lets the user state it.

@@ -6,7 +6,7 @@ from collections.abc import Mapping, Sequence
 
 import numpy as np
 
-from . import _validation as V
+from . import validation as V
 
 __all__ = ["ExternalInputs", "is_number"]
 

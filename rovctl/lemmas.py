@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import math
 
-from . import _validation as V
+from . import validation as V
 from .bound_record import BoundRecord, Checks, safe_value
 
 __all__ = [

@@ -14,7 +14,7 @@ import math
 
 import numpy as np
 
-from . import _validation as V
+from . import validation as V
 from .bound_record import BoundRecord, Checks, safe_value
 from .lemmas import lemma_3_1_value, lemma_4_2_value, lemma_4_3_value
 

@@ -26,9 +26,8 @@ from collections.abc import Mapping, Sequence
 import control as ct
 import numpy as np
 
-from . import _validation as V
-from ._block import Block, signal_names
-from ._validation import SimulationError, TheoremConditionWarning
+from . import validation as V
+from .block import Block, signal_names
 from .controllers import CONTROLLERS, controller
 from .loops import connect_by_name, output_feedback_loop
 from .metrics import chattering_index, iae, isv, itae, settling_time
@@ -38,6 +37,7 @@ from .progress import progress_bar
 from .records import jsonable
 from .signals import observer_test_disturbance, state_disturbance, thesis_reference
 from .simulation import simulate
+from .validation import SimulationError, TheoremConditionWarning
 
 __all__ = [
     "CASE_OBSERVERS",

@@ -9,7 +9,7 @@ Two observers estimate the velocities :math:`v` of :math:`\dot x = v,\ \dot v = 
   observer for mechanical systems of Davila, Fridman and Levant (IEEE TAC 50(11), 2005).
 
 The equations are written once, as the module-level functions below, for the backend
-namespace ``m`` of :mod:`rovctl._math`; the blocks evaluate these same functions.
+namespace ``m`` of :mod:`rovctl.backend`; the blocks evaluate these same functions.
 Vectors are lists of per-DOF signals and norms are computed as ``(sum of squares) **
 0.5``, so the same code runs for one simulation (floats) and a batch (arrays).
 """
@@ -20,9 +20,9 @@ import math
 import warnings
 from collections.abc import Callable, Mapping, Sequence
 
-from . import _validation as V
-from ._block import Block, signal_names
-from ._math import SCALAR, sigpow
+from . import validation as V
+from .backend import SCALAR, sigpow
+from .block import Block, signal_names
 from .plants import ModelF, ModelG, check_chain_model
 from .records import AliasDict
 
@@ -364,7 +364,7 @@ def thesis_observer(
         The chain's drift, evaluated at the measured ``x`` and the estimate ``vhat``
         (:func:`rovctl.rov_pitch_model` gives the ROV's
         :math:`a_1 v + a_2 \sin x`). ``m`` is the backend namespace of
-        :mod:`rovctl._math`: use ``m.sin``, ``m.cos``, ``m.sign``, operators, ``abs``,
+        :mod:`rovctl.backend`: use ``m.sin``, ``m.cos``, ``m.sign``, operators, ``abs``,
         ``**``.
     g : callable ``g(x, m) -> list of n signals``
         The input gains (ROV: ``[b]``); :math:`g(x)u` is elementwise.

@@ -38,9 +38,9 @@ from dataclasses import dataclass, field
 import control as ct
 import numpy as np
 
-from . import _validation as V
-from ._block import Block
-from ._math import SCALAR, MemoArray
+from . import validation as V
+from .backend import SCALAR, MemoArray
+from .block import Block
 from .evaluation import (
     BatchContext,
     array_kernels,
@@ -75,7 +75,7 @@ class Part:
     name : str
         Its name.
     block : bool
-        True for a rovctl :class:`~rovctl._block.Block` (its equations are known).
+        True for a rovctl :class:`~rovctl.block.Block` (its equations are known).
     xs, ys, us : tuple of int
         Its slices ``(start, stop)`` in the loop's stacked states, outputs and inputs.
     inputs : list of list of Source
@@ -546,7 +546,8 @@ class LoopPlan:
                     return arr
             return value
         if is_number(value):
-            return float(value)
+            # as given (an int stays an int), so messages quote it as python-control's would
+            return value.item() if isinstance(value, np.generic) else value
         if isinstance(value, (str, bytes, bool, np.bool_)) or value is None:
             raise TypeError(f"{name} must be a number, got {type(value).__name__} {value!r}")
         arr = V.number_array(name, value)

@@ -5,9 +5,9 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Sequence
 
-from . import _validation as V
-from ._block import Block, signal_names
-from ._math import SCALAR
+from . import validation as V
+from .backend import SCALAR
+from .block import Block, signal_names
 
 ModelF = Callable[..., Sequence]
 """``f(x, v, m) -> list of n signals``: the drift of the chain (4.4)."""
@@ -21,7 +21,7 @@ def pitch_acceleration(theta, q, u, d, a1, a2, b, m):
 
     ``qdot = a1 q + a2 sin(theta) + b u + d``; written once and used by the plant block,
     the batch engine and the tests' hand checks. ``m`` is the backend of
-    :mod:`rovctl._math`.
+    :mod:`rovctl.backend`.
     """
     return a1 * q + a2 * m.sin(theta) + b * u + d
 
@@ -167,7 +167,7 @@ def chain_acceleration(x, v, u, d, f, g, m) -> list:
     """Right-hand side of the velocity equations of the chain (eq. 4.4, second line).
 
     ``vdot_i = f_i(x, v) + g_i(x) u_i + d_i`` for ``i = 0 .. n-1``; ``x``, ``v``, ``u``,
-    ``d`` are lists of ``n`` signals and ``m`` the backend of :mod:`rovctl._math`. Written
+    ``d`` are lists of ``n`` signals and ``m`` the backend of :mod:`rovctl.backend`. Written
     once and used by :func:`double_integrator_chain` and the tests' hand checks.
     """
     fv = f(x, v, m)
@@ -201,7 +201,7 @@ def rov_pitch_model(a1: float = 0.6, a2: float = 3.0, b: float = 2.0) -> tuple[M
     Examples
     --------
     >>> import math, rovctl
-    >>> from rovctl._math import SCALAR
+    >>> from rovctl.backend import SCALAR
     >>> f, g = rovctl.rov_pitch_model()
     >>> f([math.pi / 2], [1.0], SCALAR), g([0.0], SCALAR)
     ([3.6], [2.0])
@@ -252,7 +252,7 @@ def double_integrator_chain(
     f : callable ``f(x, v, m) -> list of n signals``
         Drift :math:`f(x, v)`, rad/s^2 (or the unit of the chain). ``x`` and ``v`` are
         lists of n signals (floats, or arrays in a batch); ``m`` is the backend namespace
-        of :mod:`rovctl._math` (use ``m.sin``, ``m.cos``, ``m.sign``, operators, ``abs``
+        of :mod:`rovctl.backend` (use ``m.sin``, ``m.cos``, ``m.sign``, operators, ``abs``
         and ``**``; never branch on values).
     g : callable ``g(x, m) -> list of n signals``
         Input gains :math:`g(x)`.

@@ -8,9 +8,9 @@ r"""Reference systems whose settling is known: tests of the bounds and of the au
 
 from __future__ import annotations
 
-from . import _validation as V
-from ._block import Block
-from ._math import sigpow
+from . import validation as V
+from .backend import sigpow
+from .block import Block
 
 __all__ = ["sig_half_system", "super_twisting_error_system"]
 

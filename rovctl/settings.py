@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import os
 
-from . import _validation as V
+from . import validation as V
 from .solvers import FixedStepSolver, Tableau, get_solver
 
 __all__ = [

@@ -2,10 +2,11 @@
 
 from __future__ import annotations
 
+import warnings
 from collections.abc import Callable, Sequence
 
-from . import _validation as V
-from ._block import Block, signal_names
+from . import validation as V
+from .block import Block, signal_names
 
 __all__ = [
     "observer_test_disturbance",
@@ -29,9 +30,10 @@ def reference(
     q_d: Callable[[float], float] | None = None,
     qdot_d: Callable[[float], float] | None = None,
     *,
-    fd_step: float = 1e-3,
+    fd_dt: float | None = None,
     name: str = "reference",
     outputs: Sequence[str] | None = None,
+    fd_step: float | None = None,
 ) -> Block:
     r"""Create a reference block from a user trajectory :math:`x_{1d}(t)`.
 
@@ -46,20 +48,29 @@ def reference(
         Desired pitch angle, rad, as a function of time t (s).
     q_d : callable, optional
         Its first derivative, rad/s. If omitted, a five-point central difference of
-        `theta_d` with step `fd_step` (error :math:`O(h^4)`).
+        `theta_d` with step `fd_dt` (error :math:`O(h^4)`).
     qdot_d : callable, optional
         Its second derivative, rad/s^2. If omitted, the same difference applied to `q_d`.
-    fd_step : float, default 1e-3
+    fd_dt : float, default 1e-3
         Difference step h, s, used only for derivatives that are not given; > 0.
     name : str, default 'reference'
         System name.
     outputs : list of str, optional
         Names of the three outputs, default ``['theta_d', 'q_d', 'qdot_d']``.
+    fd_step : float, optional
+        Deprecated alias of `fd_dt`.
 
     Returns
     -------
     Block
         A static :class:`control.NonlinearIOSystem` (no inputs, no states).
+
+    Raises
+    ------
+    TypeError
+        If `fd_dt` is not a number.
+    ValueError
+        If `theta_d` is not callable or `fd_dt` is not > 0.
 
     Examples
     --------
@@ -70,7 +81,14 @@ def reference(
     """
     if not callable(theta_d):
         raise ValueError(f"theta_d must be callable theta_d(t), got {theta_d!r}")
-    h = V.positive("fd_step", fd_step)
+    if fd_step is not None:
+        warnings.warn(
+            "reference(fd_step=...) is deprecated; use fd_dt=", DeprecationWarning, stacklevel=2
+        )
+        if fd_dt is not None:
+            raise TypeError("reference: give fd_dt only (fd_step is its deprecated alias)")
+        fd_dt = fd_step
+    h = V.positive("fd_dt", 1e-3 if fd_dt is None else fd_dt)
     q_d = q_d if q_d is not None else _central_derivative(theta_d, h)
     qdot_d = qdot_d if qdot_d is not None else _central_derivative(q_d, h)
     outputs = signal_names("outputs", outputs, ["theta_d", "q_d", "qdot_d"])

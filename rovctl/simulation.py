@@ -8,11 +8,11 @@ from collections.abc import Callable, Mapping
 import control as ct
 import numpy as np
 
-from ._validation import SimulationError
 from .inputs import ExternalInputs
 from .plan import LoopPlan, loop_plan
 from .settings import check_horizon, check_memory
 from .solvers import FixedGrid, FixedStepSolver, get_solver
+from .validation import SimulationError
 
 __all__ = ["default_initial_state", "simulate"]
 

@@ -22,12 +22,12 @@ from dataclasses import dataclass, field
 import control as ct
 import numpy as np
 
-from . import _validation as V
-from ._validation import TheoremConditionWarning
+from . import validation as V
 from .batch import AUTO, BatchResult, check_settings, run_batch, warn_nonfinite
 from .plan import loop_plan
 from .progress import progress_bar
 from .records import RunTable
+from .validation import TheoremConditionWarning
 
 __all__ = ["SweepResult", "sweep"]
 

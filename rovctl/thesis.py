@@ -14,7 +14,6 @@ from importlib import resources
 
 import control as ct
 
-from ._validation import TheoremConditionWarning
 from .controllers import CONTROLLERS, controller
 from .loops import tracking_loop
 from .metrics import chattering_index, performance
@@ -23,6 +22,7 @@ from .progress import progress_bar
 from .records import AliasDict
 from .signals import state_disturbance, thesis_reference
 from .simulation import simulate
+from .validation import TheoremConditionWarning
 
 __all__ = [
     "DESIGNS",

@@ -54,7 +54,7 @@ def test_thesis_reference_and_derivatives():
 
 def test_reference_finite_difference_derivatives():
     # theta_d = t^3: q_d = 3 t^2, qdot_d = 6 t; the 5-point rule is exact for cubics
-    ref = rovctl.reference(lambda t: t**3, fd_step=1e-2)
+    ref = rovctl.reference(lambda t: t**3, fd_dt=1e-2)
     np.testing.assert_allclose(ref.output(2.0, [], []), [8.0, 12.0, 12.0], rtol=1e-9)
 
 

@@ -96,7 +96,7 @@ def test_lemma_4_3_holds_on_its_comparison_system():
         [100.0],
         method=ODE4,
         t_eval=g,
-        step=dt,
+        dt=dt,
     )
     t_zero = sol.t[np.argmax(np.abs(sol.y[0]) < 1e-9)]
     b = lemma_4_3_bound(1.0, 4.0, 2.0, v0=100.0)
@@ -242,7 +242,7 @@ def test_super_twisting_bound_holds_in_simulation():
 
     dt, tf = 5e-4, 8.0
     g = fixed_grid(0.0, tf, dt)
-    sol = solve_ivp(rhs, (0.0, tf), e0.reshape(-1), method=ODE4, t_eval=g, step=dt)
+    sol = solve_ivp(rhs, (0.0, tf), e0.reshape(-1), method=ODE4, t_eval=g, dt=dt)
     ts1 = rovctl.settling_time(sol.t, sol.y[:n], 1e-6)
     ts2 = rovctl.settling_time(sol.t, sol.y[n:], 1e-2)
     measured = np.maximum(ts1, ts2)

@@ -19,7 +19,7 @@ from rovctl.solvers import ODE4, fixed_grid
 
 def _rk4(f, x0, t_final, dt):
     g = fixed_grid(0.0, t_final, dt)
-    sol = solve_ivp(f, (0.0, t_final), np.atleast_1d(x0), method=ODE4, t_eval=g, step=dt)
+    sol = solve_ivp(f, (0.0, t_final), np.atleast_1d(x0), method=ODE4, t_eval=g, dt=dt)
     return sol.t, sol.y
 
 
@@ -147,7 +147,9 @@ def test_measured_settling_and_reaching_time():
     # e^-t <= 1e-2 from t = ln 100 = 4.605 (first sample on the 0.01 grid: 4.61)
     assert measured_settling(r, "e1", 1e-2) == pytest.approx(4.61)
     # 0.5 e^-2t <= 1e-3 from ln(500)/2 = 3.107 -> 3.11
-    assert reaching_time(r, 1e-3) == pytest.approx(3.11)
+    assert reaching_time(r, "s", 1e-3) == pytest.approx(3.11)
+    with pytest.warns(DeprecationWarning, match=r"reaching_time\(response, tol\) is deprecated"):
+        assert reaching_time(r, 1e-3) == pytest.approx(3.11)
     assert classify_response(r, "e1").kind == "exponential"
 
 
@@ -186,7 +188,7 @@ def test_measured_settling_on_simulate_batch(quiet):
     loop = thesis_loop("ntsmc1")
     res = rovctl.simulate_batch(loop, 0.2, dt=1e-2, x0={"plant_theta": [5.0, 1.0]}, outputs=["s"])
     # x(0) = (5, -2) starts on the surface; (1, -2) has s0 = e1 + e2 = 0 - 4: not settled
-    ts = reaching_time(res, 1e-2)  # above the 1e-2 step's chattering, ~eta1 dt = 3e-3
+    ts = reaching_time(res, "s", 1e-2)  # above the 1e-2 step's chattering, ~eta1 dt = 3e-3
     assert ts[0] == 0.0 and ts[1] == math.inf
     empty = rovctl.simulate_batch(loop, 0.2, dt=1e-2, metrics_only=True)
     with pytest.raises(ValueError, match="metrics-only"):

@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 import rovctl
-from rovctl._block import Block
+from rovctl.block import Block
 
 # Test signal: f = sin t + 0.5 cos(t/2); |f''| <= 1.125 and |f'''| <= 1.0625 for all t.
 SIGNAL = (

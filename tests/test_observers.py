@@ -14,7 +14,7 @@ import pytest
 import scipy.linalg
 
 import rovctl
-from rovctl._block import Block
+from rovctl.block import Block
 from rovctl.observer_cases import OBSERVER_TOL, reproduce_observer
 
 ROV_F, ROV_G = rovctl.rov_pitch_model()
@@ -401,7 +401,7 @@ def test_super_twisting_reaches_the_band_and_stays(quiet):
     from rovctl.bounds import super_twisting_bound
 
     bound = super_twisting_bound(-ex[0], -ev[0], k1=a1, k2=a2, f_plus=fp, warn=False)
-    assert bound["applicable"] and max(tx, tv) <= bound["value"]
+    assert bound.applicable and max(tx, tv) <= bound.value
 
 
 # --- the section 5.3 case ---------------------------------------------------------------

@@ -50,7 +50,7 @@ def test_controller_impossible_values(design, kwargs, match, quiet):
 
 def test_negative_switching_and_adaptation_gains():
     with pytest.raises(ValueError, match="eta1 must be >= 0"):
-        rovctl.ntsmc1(eta=-0.3, alpha1=2, alpha3=2)
+        rovctl.ntsmc1(eta1=-0.3, alpha1=2, alpha3=2)
     with pytest.raises(ValueError, match="r must be >= 0"):
         rovctl.antsmc1(r=-0.1, alpha1=2, alpha3=2)
     with pytest.raises(ValueError, match="h_hat0 must be >= 0"):

@@ -167,6 +167,8 @@ def number_array(name: str, value, *, ndim: int | None = None) -> np.ndarray:
     Empty arrays and non-finite entries are ``ValueError``; with ``ndim`` the array must
     have that many dimensions (a 0-d value is returned as shape ``()``).
     """
+    if np.ndim(value) == 0 and not (isinstance(value, np.ndarray) and value.dtype.kind in "iuf"):
+        return np.asarray(number(name, value))
     arr = np.asarray(value)
     if arr.dtype == object:
         for v in arr.reshape(-1):

@@ -7,8 +7,8 @@ from collections.abc import Callable, Mapping, Sequence
 import control as ct
 import numpy as np
 
-from ._math import backend_for, unpack
-from ._validation import NONFINITE_ERRORS, nonfinite_error
+from .backend import backend_for, unpack
+from .validation import NONFINITE_ERRORS, nonfinite_error
 
 Kernel = Callable[..., list]
 
@@ -53,7 +53,7 @@ class Block(ct.NonlinearIOSystem):
 
     Besides what python-control needs, a block records the equations as backend-generic
     functions ``dynamics(t, x, u, params, m)`` and ``output(t, x, u, params, m)`` (see
-    :mod:`rovctl._math`), its default initial state, a parameter validator, and which
+    :mod:`rovctl.backend`), its default initial state, a parameter validator, and which
     inputs each output depends on directly (its feedthrough map, used by the loop plan of
     :mod:`rovctl.plan` to evaluate a loop's signals in one ordered pass; a test checks each
     map against the equations). A block may also give ``step(t, x, u, params, m) -> (dx,

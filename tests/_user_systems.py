@@ -1,0 +1,132 @@
+"""A new user's own systems, written as plain control.nlsys with NumPy (no rovctl blocks).
+
+Module-level functions, so that the loops pickle by reference for process pools.
+"""
+
+import math
+import warnings
+
+import control as ct
+import numpy as np
+
+import rovctl
+
+
+def pendulum_update(t, x, u, p):
+    # damped pendulum driven by a torque: theta'' = -g/l sin(theta) - c theta' + tau/(m l^2)
+    return [x[1], -p["g"] / p["l"] * np.sin(x[0]) - p["c"] * x[1] + u[0] / (p["m"] * p["l"] ** 2)]
+
+
+def pendulum_output(t, x, u, p):
+    return [x[0], x[1]]
+
+
+def pendulum(name="pendulum"):
+    return ct.nlsys(
+        pendulum_update,
+        pendulum_output,
+        inputs=["torque"],
+        outputs=["angle", "rate"],
+        states=["angle", "rate"],
+        name=name,
+        params={"g": 9.81, "l": 1.0, "m": 1.0, "c": 0.5},
+    )
+
+
+def pd_output(t, x, u, p):
+    return [-p["kp"] * (u[0] - p["ref"]) - p["kd"] * u[1]]
+
+
+def pd_controller(name="pd"):
+    return ct.nlsys(
+        None,
+        pd_output,
+        inputs=["angle", "rate"],
+        outputs=["torque"],
+        name=name,
+        params={"kp": 20.0, "kd": 5.0, "ref": 1.0},
+    )
+
+
+def pendulum_loop():
+    """Pendulum under PD control: the user's loop, nothing of rovctl in it."""
+    return ct.interconnect(
+        [pendulum(), pd_controller()],
+        inputs=[],
+        outputs=["angle", "rate", "torque"],
+        name="pendulum_loop",
+    )
+
+
+def forced_pd_output(t, x, u, p):
+    return [-p["kp"] * (u[0] - p["ref"]) - p["kd"] * u[1] + u[2]]
+
+
+def forced_pendulum_loop():
+    """The same loop with an external torque w added to the PD torque (a loop input)."""
+    ctrl = ct.nlsys(
+        None,
+        forced_pd_output,
+        inputs=["angle", "rate", "w"],
+        outputs=["torque"],
+        name="pd",
+        params={"kp": 20.0, "kd": 5.0, "ref": 1.0},
+    )
+    return ct.interconnect(
+        [pendulum(), ctrl], inputs=["w"], outputs=["angle", "rate", "torque"], name="forced"
+    )
+
+
+def pitch_acceleration(x, u, p):
+    return p["a1"] * x[1] + p["a2"] * np.sin(x[0]) + p["b"] * u[0] + u[1]
+
+
+def user_pitch_update(t, x, u, p):
+    return [x[1], pitch_acceleration(x, u, p)]
+
+
+def user_pitch_output(t, x, u, p):
+    return [x[0], x[1], pitch_acceleration(x, u, p)]
+
+
+def user_pitch_plant():
+    """Eq. 3.3 written by a user: the same equations as rovctl.rov_pitch_plant."""
+    return ct.nlsys(
+        user_pitch_update,
+        user_pitch_output,
+        inputs=["u", "d"],
+        outputs=["theta", "q", "qdot"],
+        states=["theta", "q"],
+        name="plant",
+        params={"a1": 0.6, "a2": 3.0, "b": 2.0},
+    )
+
+
+def user_plant_ntsmc1_loop():
+    """NTSMC1 (a rovctl controller) on the user's pitch plant, thesis reference and d."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", rovctl.TheoremConditionWarning)
+        ctrl = rovctl.ntsmc1()
+    return rovctl.tracking_loop(
+        ctrl, plant=user_pitch_plant(), disturbance=rovctl.state_disturbance()
+    )
+
+
+def scalar_only_update(t, x, u, p):
+    # math.sin and float(): correct for one run, cannot take a batch axis
+    return [float(x[1]), -math.sin(float(x[0])) - p["c"] * float(x[1]) + float(u[0])]
+
+
+def scalar_pendulum_loop():
+    plant = ct.nlsys(
+        scalar_only_update,
+        pendulum_output,
+        inputs=["torque"],
+        outputs=["angle", "rate"],
+        states=["angle", "rate"],
+        name="pendulum",
+        params={"c": 0.5},
+    )
+    return ct.interconnect(
+        [plant, pd_controller()], inputs=[], outputs=["angle", "rate", "torque"], name="scalar"
+    )

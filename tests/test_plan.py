@@ -1,0 +1,293 @@
+"""The loop plan: feedthrough maps checked against the equations, the one key rule for
+parameters on every path, internal signals, the one-pass order, and the API's vocabulary."""
+
+import ast
+import pathlib
+import warnings
+
+import control as ct
+import numpy as np
+import pytest
+
+import rovctl
+from rovctl.feedthrough import probe_feedthrough
+from rovctl.observer_cases import case_observer, observer_test_input
+from rovctl.plan import LoopPlan, loop_plan
+from rovctl.reference_systems import sig_half_system, super_twisting_error_system
+from rovctl.thesis import thesis_loop
+
+ROOT = pathlib.Path(rovctl.__file__).parent
+
+
+def _factories():
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", rovctl.TheoremConditionWarning)
+        f, g = rovctl.rov_pitch_model()
+        chain_f = lambda x, v, m: [-(x[0] - x[1]) + v[0], -(x[1] - x[0])]  # noqa: E731
+        chain_g = lambda x, m: [1.0, 2.0]  # noqa: E731
+        return {
+            "plant": rovctl.rov_pitch_plant(),
+            "ntsmc1": rovctl.ntsmc1(),
+            "ntsmc2": rovctl.ntsmc2(),
+            "antsmc1": rovctl.antsmc1(),
+            "antsmc2": rovctl.antsmc2(),
+            "thesis_reference": rovctl.thesis_reference(),
+            "reference": rovctl.reference(lambda t: t**2),
+            "state_disturbance": rovctl.state_disturbance(),
+            "time_disturbance": rovctl.time_disturbance(np.sin),
+            "observer_test_disturbance": rovctl.observer_test_disturbance(),
+            "thesis_observer": rovctl.thesis_observer(f, g, 1),
+            "thesis_observer_2dof": rovctl.thesis_observer(chain_f, chain_g, 2),
+            "super_twisting": rovctl.super_twisting_observer(f, g, 1, f_plus=10.0),
+            "filtered_derivative": rovctl.filtered_derivative(0.1),
+            "levant1": rovctl.levant_differentiator(1, 5.0),
+            "levant2": rovctl.levant_differentiator(2, 5.0),
+            "chain": rovctl.double_integrator_chain(chain_f, chain_g, 2),
+            "test_input": observer_test_input(),
+            "case_observer": case_observer("super_twisting_theorem_gains"),
+            "sig_half": sig_half_system(),
+            "sta": super_twisting_error_system(),
+        }
+
+
+@pytest.mark.parametrize("name,block", list(_factories().items()), ids=lambda v: str(v)[:20])
+def test_every_declared_feedthrough_covers_what_the_equations_read(name, block):
+    # A wrong 'depends' entry would make the one-pass evaluation use a stale signal: the
+    # probe evaluates the block's own output function and finds every input it reads.
+    probed = probe_feedthrough(block)
+    assert probed is not None
+    for y, reads in probed.items():
+        missing = set(reads) - set(block.depends[y])
+        assert not missing, f"{name}: output {y!r} reads {missing}, not declared"
+
+
+def test_the_probe_sees_a_known_feedthrough():
+    # The plant's acceleration reads u and d; angle and rate read nothing (this test fails
+    # if the probe were blind).
+    probed = probe_feedthrough(rovctl.rov_pitch_plant())
+    assert probed == {"theta": (), "q": (), "qdot": ("u", "d")}
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", rovctl.TheoremConditionWarning)
+        c = rovctl.ntsmc2()
+    assert set(probe_feedthrough(c)["s"]) == {"theta", "q", "theta_d", "q_d", "qdot_d", "qdot"}
+
+
+def _gate_loop():
+    # A user block that reads its input only after t = 50 s (no probe time reaches it),
+    # placed before the source that feeds it.
+    gate = ct.nlsys(
+        None,
+        lambda t, x, u, p: [u[0] if t > 50.0 else 0.0],
+        inputs=["a"],
+        outputs=["b"],
+        name="gate",
+    )
+    src = ct.nlsys(None, lambda t, x, u, p: [np.cos(t)], inputs=0, outputs=["a"], name="src")
+    sink = ct.nlsys(lambda t, x, u, p: [u[0]], None, inputs=["b"], states=["y"], name="sink")
+    loop = ct.interconnect(
+        [gate, src, sink], inputs=[], outlist=["gate.b", "sink.y"], outputs=["b", "y"]
+    )
+    return gate, loop
+
+
+def test_a_dependence_the_probe_missed_is_caught_along_the_run():
+    gate, loop = _gate_loop()
+    assert loop_plan(loop).parts[0].depends == {"b": ()}  # the probe missed it
+    with pytest.raises(rovctl.FeedthroughError, match=r"output 'b' of system 'gate'.*t = 50"):
+        rovctl.simulate(loop, 51.0, dt=0.5)
+    gate, loop = _gate_loop()
+    rovctl.declare_feedthrough(gate, {"b": ["a"]})
+    fast = rovctl.simulate(loop, 51.0, dt=0.5)
+    slow = rovctl.simulate(loop, 51.0, dt=0.5, fused=False)
+    np.testing.assert_allclose(fast.outputs, slow.outputs, rtol=1e-12, atol=1e-12)
+    with pytest.raises(ValueError, match="not an output"):
+        rovctl.declare_feedthrough(gate, {"nope": ["a"]})
+
+
+def test_the_one_pass_order_of_the_thesis_loop():
+    plan = loop_plan(thesis_loop("ntsmc1"))
+    names = [plan.parts[e.part].name for e in plan.order]
+    # plant angle/rate, reference, disturbance, controller (outputs and dynamics in one
+    # call), then the plant's acceleration, which needs u
+    assert names == ["plant", "reference", "disturbance", "controller", "plant"]
+    assert [e.combined for e in plan.order] == [False, False, False, True, False]
+
+
+# --- one key rule everywhere ---------------------------------------------------------------
+
+
+def _lag(name, tau):
+    return ct.nlsys(
+        lambda t, x, u, p: [(u[0] - x[0]) / p["tau"]],
+        lambda t, x, u, p: [x[0]],
+        inputs=["in"],
+        outputs=["out"],
+        states=["x"],
+        name=name,
+        params={"tau": tau},
+    )
+
+
+def _two_lags(tau1=1.0, tau2=1.0, params=None):
+    a, b = _lag("f1", tau1), _lag("f2", tau2)
+    return ct.interconnect(
+        [a, b],
+        connections=[["f2.in", "f1.out"]],
+        inplist=["f1.in"],
+        inputs=["r"],
+        outlist=["f1.out", "f2.out"],
+        outputs=["y1", "y2"],
+        params=params,
+    )
+
+
+def test_python_controls_shared_dict_rule_is_kept():
+    # Without params, python-control's interconnect holds the union of its blocks'
+    # parameters and hands it to every block: f1's own tau = 3 is overridden by f2's 2.
+    # rovctl keeps that rule (the same numbers as input_output_response).
+    loop = _two_lags(3.0, 2.0)
+    assert loop.params == {"tau": 2.0}
+    blk, _ = LoopPlan(loop).resolve_params(None)
+    assert [p["tau"] for p in blk] == [2.0, 2.0]
+
+
+def test_name_sets_every_block_and_block_name_one_block_and_wins():
+    loop = _two_lags()
+    plan = LoopPlan(loop)
+    blk, _ = plan.resolve_params({"tau": 2.0, "f1.tau": 3.0})
+    assert [p["tau"] for p in blk] == [3.0, 2.0]
+    # The same run three ways: simulate, the batch engine, and python-control on a loop
+    # built with those values as defaults (the independent reference).
+    ref = ct.input_output_response(
+        _two_lags(3.0, 2.0, params={}),  # own defaults: f1 tau = 3, f2 tau = 2
+        rovctl.fixed_grid(0.0, 2.0, 1e-2),
+        1.0,
+        [0.0, 0.0],
+        solve_ivp_method=rovctl.ODE4,
+        solve_ivp_kwargs={"dt": 1e-2},
+    )
+    kw = dict(params={"tau": 2.0, "f1.tau": 3.0}, dt=1e-2, inputs=1.0)
+    for fused in (True, False):
+        resp = rovctl.simulate(loop, 2.0, fused=fused, **kw)
+        np.testing.assert_allclose(resp.outputs, ref.outputs, rtol=1e-12)
+    res = rovctl.simulate_batch(loop, 2.0, **kw)
+    np.testing.assert_allclose(res.outputs[0], ref.outputs, rtol=1e-12)
+
+
+def test_the_command_line_uses_the_same_keys(capsys):
+    import json
+
+    from rovctl.cli import main
+
+    assert main(["simulate", "ntsmc1", "--t-final", "0.05", "--format", "json", "--param",
+                 "plant.b=2.5"]) == 0  # fmt: skip
+    cli = json.loads(capsys.readouterr().out)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", rovctl.TheoremConditionWarning)
+        lib = rovctl.simulate(thesis_loop("ntsmc1"), 0.05, params={"plant.b": 2.5})
+    np.testing.assert_allclose(cli["u"], lib.outputs[list(lib.output_labels).index("u")])
+
+
+def test_unknown_keys_say_what_exists(quiet):
+    loop = thesis_loop("ntsmc1")
+    with pytest.raises(ValueError, match="unknown parameter 'gain'"):
+        rovctl.simulate(loop, 0.01, params={"gain": 1.0})
+    with pytest.raises(ValueError, match="block 'plant' has no parameter 'k'"):
+        rovctl.simulate_batch(loop, 0.01, params={"plant.k": 1.0})
+    with pytest.raises(ValueError, match=r"'nope\.k' names no block"):
+        rovctl.simulate(loop, 0.01, params={"nope.k": 1.0})
+
+
+def test_internal_signals_by_block_name(quiet):
+    loop = thesis_loop("ntsmc1")
+    res = rovctl.simulate_batch(
+        loop, 0.1, outputs=["controller.s", "plant.u", "s", "controller.u"]
+    )
+    np.testing.assert_array_equal(res.signal("controller.s"), res.signal("s"))
+    np.testing.assert_array_equal(res.signal("plant.u"), res.signal("controller.u"))
+
+
+# --- structure of the code -------------------------------------------------------------
+
+
+def test_no_private_names_are_imported_across_modules():
+    offenders = []
+    for path in ROOT.glob("*.py"):
+        tree = ast.parse(path.read_text())
+        for node in ast.walk(tree):
+            if isinstance(node, ast.ImportFrom) and (
+                node.level or "rovctl" in (node.module or "")
+            ):
+                bad = [a.name for a in node.names if a.name.startswith("_")]
+                if (node.module or "").split(".")[-1].startswith("_"):
+                    bad.append(node.module)
+                offenders += [f"{path.name}: {b}" for b in bad]
+    assert not offenders, offenders
+
+
+def test_modules_stay_readable():
+    # no module above 1000 lines (the review found audit, batch, bounds past it)
+    long = {p.name: n for p in ROOT.glob("*.py") if (n := len(p.read_text().splitlines())) > 1000}
+    assert not long, long
+
+
+def test_the_public_controllers_registry_has_a_public_type():
+    d = rovctl.CONTROLLERS["ntsmc2"]
+    assert isinstance(d, rovctl.ControllerDesign) and d.surface == "derivative"
+
+
+# --- one vocabulary: the former names still work, with a warning --------------------------
+
+
+def test_deprecated_names_still_work(quiet):
+    with pytest.warns(DeprecationWarning, match="eta=...\\) is deprecated; use eta1="):
+        c = rovctl.ntsmc1(eta=0.2)
+    assert c.params["eta1"] == 0.2 and rovctl.ntsmc1(eta1=0.2).params["eta1"] == 0.2
+    assert rovctl.ntsmc2(eta2=0.4).params["eta2"] == 0.4
+    with pytest.raises(ValueError, match="eta2 is not a parameter of NTSMC1"):
+        rovctl.ntsmc1(eta2=0.2)
+    f, g = rovctl.rov_pitch_model()
+    with pytest.warns(DeprecationWarning, match="alpha1=...\\) is deprecated; use k1="):
+        obs = rovctl.super_twisting_observer(f, g, 1, f_plus=4.0, alpha1=5.0)
+    assert obs.params["st_k1"] == 5.0
+    fd = rovctl.filtered_derivative(0.1, inputs=["v"])
+    with pytest.warns(DeprecationWarning, match="parameter 'tau' is deprecated; use 'fd_tau'"):
+        blk, _ = LoopPlan(fd).resolve_params({"tau": 0.3})
+    assert blk[0]["fd_tau"] == 0.3
+    with pytest.warns(DeprecationWarning, match="audit\\(runs=...\\) is deprecated"):
+        rovctl.audit.audit("sig_half", runs=2, seed=0, t_final=0.5)
+    with pytest.warns(DeprecationWarning, match="n_runs=...\\) is deprecated"):
+        rovctl.sweep("ntsmc1", vary={"b": (1.9, 2.1)}, n_runs=2, seed=0, t_final=0.05,
+                     executor="serial")  # fmt: skip
+    ci = rovctl.chattering_index(np.linspace(0, 1, 101), np.sin(np.linspace(0, 20, 101)))
+    with pytest.warns(DeprecationWarning):
+        assert ci.switches_per_second == ci.reversals_per_second
+    res = rovctl.simulate_batch(thesis_loop("ntsmc1"), 0.05, metrics_only=True)
+    with pytest.warns(DeprecationWarning, match="'switches_per_second' is deprecated"):
+        np.testing.assert_array_equal(
+            res.metrics["switches_per_second"], res.metrics["reversals_per_second"]
+        )
+    import rovctl.observer_cases as oc
+    import rovctl.thesis as th
+
+    with pytest.warns(DeprecationWarning, match="TABLE_RTOL"):
+        assert th.TOLERANCE is th.TABLE_RTOL
+    with pytest.warns(DeprecationWarning, match="OBSERVER_TOL"):
+        assert oc.OBSERVER_TOLERANCE is oc.OBSERVER_TOL
+    rec = rovctl.lemma_3_1_bound(4.0, 2.0, 0.5)
+    with pytest.warns(DeprecationWarning, match="use record.value"):
+        assert rec["value"] == rec.value == 2.0
+
+
+def test_every_result_of_many_runs_exports_the_same_way(tmp_path, quiet):
+    import json
+
+    b = rovctl.simulate_batch(thesis_loop("ntsmc1"), 0.05, metrics_only=True, n_runs=2)
+    s = rovctl.sweep("ntsmc1", vary={"b": [1.9, 2.1]}, t_final=0.05, executor="serial")
+    a = rovctl.audit.audit("sig_half", 2, 0, t_final=0.5)
+    for res in (b, s, a):
+        data = res.as_dict()
+        text = res.to_json(tmp_path / "out.json")
+        assert json.loads(text) == json.loads((tmp_path / "out.json").read_text()) == data
+    assert b.as_dict()["n_runs"] == 2 and len(b.as_dict()["runs"]) == 2
+    assert s.as_dict()["n_runs"] == 2 and a.as_dict()["summary"]["n_runs"] == 2
