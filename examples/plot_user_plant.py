@@ -16,10 +16,11 @@ The plant is written as a plain ``control.nlsys`` with inputs ``['u', 'd']`` and
 outputs ``['theta', 'q', 'qdot']``, and driven by NTSMC2 (Theorem 2), which reads the
 pitch acceleration ``qdot`` for its derivative sliding surface.
 
-For a loop made only of rovctl blocks, :func:`rovctl.simulate` evaluates the blocks in
-one ordered pass (its fused fast path). A user's system is not a rovctl block, so
-``simulate`` falls back to python-control's own evaluation of the interconnection: it
-gives the same numbers, just more slowly.
+:func:`rovctl.simulate` evaluates the loop's signals in one ordered pass (its loop
+plan, :mod:`rovctl.plan`), the user's system included: rovctl probes which of its
+inputs each output reads, and calls its own functions. The batch engine
+(:func:`rovctl.simulate_batch`) runs the same loop for many drag coefficients at once,
+calling the user's NumPy functions with arrays over the runs.
 """
 
 import warnings
@@ -69,9 +70,8 @@ x0 = {"plant_theta": 5.0, "plant_q": -2.0}
 # %%
 # Same numbers as the built-in plant
 # ----------------------------------
-# With ``c = 0`` the user's plant is eq. 3.3. Over a short run, the fallback path
-# (python-control's interconnection) and the fused path (rovctl's plant) agree to
-# rounding.
+# With ``c = 0`` the user's plant is eq. 3.3. Over a short run, the loop with the
+# user's plant and the loop with rovctl's plant agree to rounding.
 
 ref_loop = rovctl.tracking_loop(rovctl.ntsmc2(), disturbance=rovctl.state_disturbance())
 user_loop0 = rovctl.tracking_loop(
@@ -102,6 +102,18 @@ for label, resp in runs.items():
     print(f"{label:26s} max |e1| on [8, 10] s = {np.abs(y['e1'][late]).max():.4f} rad")
 
 # %%
+# Many drag coefficients in one batch
+# -----------------------------------
+# ``params={"c": ...}`` gives each run its own drag: one value per run. The user's
+# functions see arrays of shape ``(n_runs,)`` per signal.
+
+drags = np.linspace(0.0, 0.2, 41)
+batch = rovctl.simulate_batch(user_loop, 10.0, x0=x0, params={"c": drags}, dt=2e-3)
+late = batch.time >= 8.0
+tail = np.abs(batch.signal("e1")[:, late]).max(axis=1)
+print(f"max |e1| on [8, 10] s: {tail[0]:.4f} rad at c = 0, {tail[-1]:.4f} rad at c = 0.2")
+
+# %%
 # Tracking errors
 # ---------------
 # On a log scale: both start on the ideal decay :math:`4e^{-t}`; the unmodelled drag
@@ -117,4 +129,10 @@ axes[1].set_ylabel(r"$|e_2|$ (rad/s)")
 axes[1].set_xlabel("time (s)")
 axes[0].legend()
 fig.suptitle("NTSMC2 on a user-defined plant")
+
+fig2, ax = plt.subplots(figsize=(6, 3.5), layout="constrained")
+ax.semilogy(drags, tail, "o-")
+ax.set_xlabel("drag coefficient c")
+ax.set_ylabel(r"max $|e_1|$ on [8, 10] s (rad)")
+ax.set_title("Unmodelled drag, 41 runs in one batch")
 plt.show()

@@ -33,7 +33,14 @@ from .metrics import settling_time
 from .observer_bounds import coef_4_28, observer_theorem_bounds, super_twisting_bound
 from .solvers import ODE4, rk_step
 
-__all__ = ["ANALYZERS", "Chunk", "RunAnalysis", "comparison_4_28", "error_envelope_signal"]
+__all__ = [
+    "ANALYZERS",
+    "COMPARISON_STEP",
+    "Chunk",
+    "RunAnalysis",
+    "comparison_4_28",
+    "error_envelope_signal",
+]
 
 
 @dataclass
@@ -209,24 +216,31 @@ _CONTROLLER_PARAMS = (
 # --- observers ---------------------------------------------------------------------------
 
 
-def comparison_4_28(t, v0, p, n_sub: int = 10) -> np.ndarray:
+COMPARISON_STEP = 1e-2
+"""Largest RK4 substep of :func:`comparison_4_28`, s. On the thesis case its result differs
+from that of 1 ms substeps by less than 1e-7 (W is smooth; the audit's slack is 0.11)."""
+
+
+def comparison_4_28(t, v0, p, n_sub: int | None = None) -> np.ndarray:
     r"""Solve W' = -eta0 W - eta2 W^alpha - c W^beta, W(0) = V(0), on ``t`` (RK4 substeps).
 
     By the comparison lemma, inequality 4.28 implies :math:`V(t) \le W(t)`; the thesis
     observer's audit checks that consequence on each run. Stepped with
-    :func:`rovctl.solvers.rk_step` (ODE4), `n_sub` substeps per sample, W clipped at 0.
+    :func:`rovctl.solvers.rk_step` (ODE4) for all runs at once, `n_sub` substeps per
+    sample, W clipped at 0.
 
     Parameters
     ----------
     t : numpy.ndarray, shape (n_time,)
         Times, s.
     v0 : numpy.ndarray, shape (n,)
-        Initial values :math:`V(0)` of the runs.
+        Initial values :math:`V(0)` of the runs, >= 0.
     p : dict
         Observer parameters ``obs_eta0``, ``obs_eta2``, ``obs_eta3``, ``obs_alpha``,
         ``obs_beta``, ``obs_n`` (numbers or arrays of shape (n,)).
-    n_sub : int, default 10
-        Substeps per sample.
+    n_sub : int, optional
+        Substeps per sample; default the fewest that keep them within
+        :data:`COMPARISON_STEP`.
 
     Returns
     -------
@@ -240,6 +254,9 @@ def comparison_4_28(t, v0, p, n_sub: int = 10) -> np.ndarray:
         w = np.maximum(w, 0.0)
         k[...] = -eta0 * w - eta2 * w**a - c * w**bb
 
+    if n_sub is None:
+        spacing = float(np.max(np.diff(t))) if t.size > 1 else 0.0
+        n_sub = max(1, math.ceil(spacing / COMPARISON_STEP - 1e-9))
     w = np.array(v0, dtype=float)
     out = np.empty((w.size, t.size))
     out[:, 0] = w

@@ -539,14 +539,17 @@ def _audit_runs(
             blk, _ = plan.resolve_params(cpar or None, batch=True, validate=False)
             own, plant = _block_params(plan, blk, spec)
             alive = np.flatnonzero(res.finite)
-            chunk = Chunk(
-                t=time,
-                Y={r: y[alive] for r, y in Y.items()},
-                settle={r: s[alive] for r, s in settle.items()},
-                params=_take(own, alive, res.n_runs),
-                plant=_take(plant, alive, res.n_runs),
-                tol=tol,
-            )
+            if alive.size == res.n_runs:  # every run finite: no copies
+                chunk = Chunk(time, Y, settle, own, plant, tol)
+            else:
+                chunk = Chunk(
+                    t=time,
+                    Y={r: y[alive] for r, y in Y.items()},
+                    settle={r: s[alive] for r, s in settle.items()},
+                    params=_take(own, alive, res.n_runs),
+                    plant=_take(plant, alive, res.n_runs),
+                    tol=tol,
+                )
             analyses = iter(analyze(spec, chunk) if alive.size else [])
             err = error_envelope_signal(spec.kind, Y)
             for i in range(res.n_runs):

@@ -139,3 +139,21 @@ def test_every_audit_design_is_accepted():
     for d in AUDIT_DESIGNS:
         with pytest.raises(ValueError, match="n_runs"):
             audit(d, 0, 0)
+
+
+def test_comparison_of_4_28_against_closed_forms():
+    # eta2 = eta3 = 0: W' = -eta0 W, W = V0 e^(-eta0 t). eta0 = eta3 = 0:
+    # W' = -eta2 W^alpha, W^(1-alpha) = V0^(1-alpha) - (1-alpha) eta2 t (finite time).
+    import numpy as np
+
+    from rovctl.analysis import comparison_4_28
+
+    t = np.linspace(0.0, 10.0, 1001)
+    v0 = np.array([0.0, 0.5, 4.0, 80.0])
+    base = {"obs_eta3": 0.0, "obs_beta": 1.3, "obs_n": 1.0}
+    w = comparison_4_28(t, v0, base | {"obs_eta0": 0.3, "obs_eta2": 0.0, "obs_alpha": 0.9})
+    np.testing.assert_allclose(w, v0[:, None] * np.exp(-0.3 * t), rtol=1e-9, atol=1e-12)
+    a = 0.5
+    w = comparison_4_28(t, v0, base | {"obs_eta0": 0.0, "obs_eta2": 1.0, "obs_alpha": a})
+    exact = np.maximum(v0[:, None] ** (1 - a) - (1 - a) * t, 0.0) ** (1 / (1 - a))
+    assert np.max(np.abs(w - exact)) < 1e-4
