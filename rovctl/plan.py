@@ -481,9 +481,10 @@ class LoopPlan:
                 if pname not in part.params:
                     new = part.system.param_aliases.get(pname) if part.block else None
                     if new is None:
-                        raise ValueError(
+                        raise V.UnknownNameError(
                             f"{where}: block {bname!r} has no parameter {pname!r}; it has "
-                            f"{sorted(part.params)}"
+                            f"{sorted(part.params)}",
+                            key,
                         )
                     _deprecated_param(f"{bname}.{pname}", f"{bname}.{new}")
                     pname = new
@@ -493,14 +494,16 @@ class LoopPlan:
                 if key not in known:
                     new = self._alias(key)
                     if new is None and dot:
-                        raise ValueError(
+                        raise V.UnknownNameError(
                             f"{where}: {key!r} names no block; blocks are {self.names} (a key "
-                            f"is a parameter {sorted(known)} or 'block.parameter')"
+                            f"is a parameter {sorted(known)} or 'block.parameter')",
+                            key,
                         )
                     if new is None:
-                        raise ValueError(
+                        raise V.UnknownNameError(
                             f"{where}: unknown parameter {key!r}; allowed: {sorted(known)} or "
-                            "'block.parameter'"
+                            "'block.parameter'",
+                            key,
                         )
                     _deprecated_param(key, new)
                     key = pname = new

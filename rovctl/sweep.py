@@ -26,7 +26,7 @@ from . import validation as V
 from .batch import AUTO, BatchResult, check_settings, run_batch, warn_nonfinite
 from .plan import loop_plan
 from .progress import progress_bar
-from .records import RunTable
+from .records import MetricTable, RunTable
 from .validation import TheoremConditionWarning
 
 __all__ = ["SweepResult", "sweep"]
@@ -119,7 +119,7 @@ def _check_spec(loop_spec):
 def _check_picklable(spec, executor) -> None:
     """Check that a process pool can send the loop (or its factory) to its workers."""
     if not isinstance(executor, ProcessPoolExecutor) or isinstance(spec, str):
-        return
+        return  # in-process, or an executor (dask) that pickles closures itself
     try:
         pickle.dumps(spec)
     except Exception as exc:
@@ -181,13 +181,9 @@ def _parse_vary(vary):
                 raise ValueError(f"vary[{name!r}]: low = {low:g} > high = {high:g}")
             rand.append((name, (low, high)))
         else:
-            try:
-                vals = V.number_array(f"vary[{name!r}]", spec).reshape(-1)
-            except ValueError as exc:
-                if "is empty" in str(exc):
-                    raise ValueError(f"vary[{name!r}]: the grid is empty") from None
-                raise
-            grid.append((name, vals))
+            if np.size(spec) == 0:
+                raise ValueError(f"vary[{name!r}]: the grid is empty")
+            grid.append((name, V.number_array(f"vary[{name!r}]", spec).reshape(-1)))
     return grid, rand
 
 
@@ -349,7 +345,61 @@ def sweep(
     """
     spec = _check_spec(loop_spec)
     grid, rand = _parse_vary(vary)
-    samples = _samples(n_samples, n_runs)
+    samples, seed = _check_draws(rand, _samples(n_samples, n_runs), seed)
+    chunk_size = V.integer("chunk_size", chunk_size, minimum=1)
+    cols = _rows(vary, grid, rand, samples, seed)
+    total = next(iter(cols.values())).size
+
+    # Validate everything once, here: names, shapes, parameter values (warnings once).
+    plan = loop_plan(_build_loop(spec))
+    plan.require_order("sweep")
+    x0, params = _split(plan, cols)
+    st = check_settings(
+        plan, t_final, dt, solver, None, 1, metrics_only, errors, control, settling, total
+    )
+    settings = {
+        "t_final": st.t_final,
+        "dt": st.dt,
+        "solver": solver,
+        "inputs": inputs,
+        "metrics_only": bool(metrics_only),
+        "errors": st.errors,
+        "control": st.control,
+        "settling": dict(st.settling),
+    }
+    bounds = [(a, min(a + chunk_size, total)) for a in range(0, total, chunk_size)]
+    tasks = [
+        (spec, {k: v[a:b] for k, v in x0.items()}, {k: v[a:b] for k, v in params.items()})
+        for a, b in bounds
+    ]
+    pool, close = _executor(executor, len(tasks))
+    try:
+        _check_picklable(spec, pool)
+        if callable(inputs):
+            _check_picklable(inputs, pool)
+        results = _run_chunks(
+            tasks, settings, bounds, pool, progress_bar(progress, total, "sweep", "run")
+        )
+    finally:
+        close()
+    meta = {
+        "loop": _loop_name(spec),
+        "t_final": st.t_final,
+        "dt": st.dt,
+        "solver": st.solver,
+        "seed": seed,
+        "vary": {
+            **{n: {"grid": v.tolist()} for n, v in grid},
+            **{n: {"uniform": list(lh)} for n, lh in rand},
+        },
+    }
+    result = _assemble(cols, results, metrics_only, meta)
+    warn_nonfinite(result.finite, result.nonfinite_time, "sweep", stacklevel=2)
+    return result
+
+
+def _check_draws(rand, samples, seed):
+    """Check that random entries have a sample count and a seed, and grids have neither."""
     if seed is not None:
         seed = V.integer("seed", seed, minimum=0)
     if rand:
@@ -364,78 +414,48 @@ def sweep(
             "n_samples applies to random (low, high) entries of vary; a grid alone sets "
             "the number of runs"
         )
-    chunk_size = V.integer("chunk_size", chunk_size, minimum=1)
+    return samples, seed
 
-    # Rows: the Cartesian product of the grid entries with the random samples.
+
+def _rows(vary, grid, rand, samples, seed) -> dict[str, np.ndarray]:
+    """Return the runs: the Cartesian product of the grid entries and the random samples."""
     per_point = samples if rand else 1
     shape = [v.size for _, v in grid] + [per_point]
     idx = np.indices(shape).reshape(len(shape), -1)
-    total = idx.shape[1]
     cols: dict[str, np.ndarray] = {}
     for k, (name, vals) in enumerate(grid):
         cols[name] = vals[idx[k]]
     rng = np.random.default_rng(seed)
-    for name, (low, high) in rand:
+    for name, (low, high) in rand:  # drawn up front, in the order of vary
         cols[name] = rng.uniform(low, high, per_point)[idx[-1]]
-    cols = {k: cols[k] for k in vary}
+    return {k: cols[k] for k in vary}
 
-    # Validate everything once, here: names, shapes, parameter values (warnings once).
-    plan = loop_plan(_build_loop(spec))
-    plan.require_order("sweep")
+
+def _split(plan, cols):
+    """Split the varied columns into initial states and parameters, checking them."""
     x0 = {k: v for k, v in cols.items() if k in plan.state_labels}
     params = {k: v for k, v in cols.items() if k not in plan.state_labels}
     try:
         plan.resolve_params(params or None, batch=True, where="vary")
-    except ValueError as exc:
-        if "unknown parameter" in str(exc):
-            bad = str(exc).split("'")[1]
-            raise ValueError(
-                f"vary: {bad!r} is neither a state {plan.state_labels} nor a parameter of "
-                "the loop (name or 'block.parameter')"
-            ) from None
-        raise
-    st = check_settings(
-        plan, t_final, dt, solver, None, 1, metrics_only, errors, control, settling, total
-    )
-    settings = {
-        "t_final": st.t_final,
-        "dt": st.dt,
-        "solver": solver,
-        "inputs": inputs,
-        "metrics_only": bool(metrics_only),
-        "errors": st.errors,
-        "control": st.control,
-        "settling": dict(st.settling),
-    }
+    except V.UnknownNameError as exc:
+        raise ValueError(
+            f"vary: {exc.name!r} is neither a state {plan.state_labels} nor a parameter of "
+            "the loop (name or 'block.parameter')"
+        ) from None
+    return x0, params
 
-    bounds = [(a, min(a + chunk_size, total)) for a in range(0, total, chunk_size)]
-    tasks = [
-        (
-            spec,
-            {k: v[a:b] for k, v in x0.items()},
-            {k: v[a:b] for k, v in params.items()},
-            settings,
-        )
-        for a, b in bounds
-    ]
-    pool, close = _executor(executor, len(tasks))
-    try:
-        _check_picklable(spec, pool)
-        if pool is not None and isinstance(pool, ProcessPoolExecutor) and callable(inputs):
-            _check_picklable(inputs, pool)
-    except TypeError:
-        close()
-        raise
-    bar = progress_bar(progress, total, "sweep", "run")
+
+def _run_chunks(tasks, settings, bounds, pool, bar) -> list[BatchResult]:
+    """Run every chunk in-process or on the executor, in order of the rows."""
     results: list[BatchResult | None] = [None] * len(tasks)
     try:
         if pool is None:
             for i, task in enumerate(tasks):
-                results[i] = _run_chunk(*task)
+                results[i] = _run_chunk(*task, settings)
                 if bar is not None:
                     bar.update(bounds[i][1] - bounds[i][0])
         else:
-            futures = {pool.submit(_run_chunk, *task): i for i, task in enumerate(tasks)}
+            futures = {pool.submit(_run_chunk, *task, settings): i for i, task in enumerate(tasks)}
             for fut in as_completed(futures):
                 i = futures[fut]
                 results[i] = fut.result()
@@ -444,40 +464,27 @@ def sweep(
     finally:
         if bar is not None:
             bar.close()
-        close()
+    return results
 
-    metrics = {k: np.concatenate([r.metrics[k] for r in results]) for k in results[0].metrics}
-    outputs = None
-    if not metrics_only:
-        outputs = np.concatenate([r.outputs for r in results], axis=0)
+
+def _loop_name(spec) -> str:
     if isinstance(spec, str):
-        loop_name = spec
-    elif isinstance(spec, ct.InputOutputSystem):
-        loop_name = spec.name
-    else:
-        loop_name = getattr(spec, "__qualname__", repr(spec))
-    meta = {
-        "loop": loop_name,
-        "t_final": st.t_final,
-        "dt": st.dt,
-        "solver": st.solver,
-        "seed": seed,
-        "vary": {
-            **{n: {"grid": v.tolist()} for n, v in grid},
-            **{n: {"uniform": list(lh)} for n, lh in rand},
-        },
-    }
-    from .records import MetricTable
+        return spec
+    if isinstance(spec, ct.InputOutputSystem):
+        return spec.name
+    return getattr(spec, "__qualname__", repr(spec))
 
-    result = SweepResult(
+
+def _assemble(cols, results, metrics_only, meta) -> SweepResult:
+    """Return one result from the chunks' results, rows in order."""
+    metrics = {k: np.concatenate([r.metrics[k] for r in results]) for k in results[0].metrics}
+    return SweepResult(
         inputs=cols,
         metrics=MetricTable(metrics),
         finite=np.concatenate([r.finite for r in results]),
         nonfinite_time=np.concatenate([r.nonfinite_time for r in results]),
         time=None if metrics_only else results[0].time,
-        outputs=outputs,
+        outputs=None if metrics_only else np.concatenate([r.outputs for r in results], axis=0),
         output_labels=list(results[0].output_labels),
         meta=meta,
     )
-    warn_nonfinite(result.finite, result.nonfinite_time, "sweep", stacklevel=2)
-    return result

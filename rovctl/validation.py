@@ -46,6 +46,20 @@ class FeedthroughError(RuntimeError):
     """
 
 
+class UnknownNameError(ValueError):
+    """A key names no state, signal or parameter of the system.
+
+    Attributes
+    ----------
+    name : str
+        The key.
+    """
+
+    def __init__(self, message: str, name: str) -> None:
+        super().__init__(message)
+        self.name = name
+
+
 class TheoremConditionWarning(UserWarning):
     """A value lies outside a theorem's hypotheses but is still simulable.
 
