@@ -458,6 +458,11 @@ def audit(
         raise ValueError(f"t_final must be a finite number > 0, got {t_final!r}")
     if not 0 < step <= tf:
         raise ValueError(f"dt must lie in (0, t_final], got {dt!r}")
+    if round(tf / step) // decimate < 2:
+        raise ValueError(
+            f"decimate = {decimate} keeps fewer than 3 samples of t_final = {tf:g} s at dt = "
+            f"{step:g} s; the analysis needs a series (lower decimate or lengthen t_final)"
+        )
 
     caught: list[str] = []
     with warnings.catch_warnings(record=True) as wlist:

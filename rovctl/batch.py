@@ -343,7 +343,7 @@ def run_batch(
     )
     X0 = plan.stack_states(parsed, n)
     grid = FixedGrid(0.0, st.t_final, st.dt)
-    needs_array = st.keep is not None or not _is_constant_spec(inputs)
+    needs_array = st.keep is not None or _on_grid(inputs)
     T = grid.array() if needs_array else None
     ext = ExternalInputs(plan.input_labels, inputs, T)
     rhs, ctx = plan.array_evaluator(blk_params, X0, where=where)
@@ -383,12 +383,11 @@ def run_batch(
     )
 
 
-def _is_constant_spec(inputs) -> bool:
-    if inputs is None or isinstance(inputs, (int, float, np.number)):
-        return True
+def _on_grid(inputs) -> bool:
+    """True when some external input is given as an array on the time grid."""
     if isinstance(inputs, Mapping):
-        return all(isinstance(v, (int, float, np.number)) for v in inputs.values())
-    return False
+        return any(_on_grid(v) for v in inputs.values())
+    return not (inputs is None or callable(inputs) or np.ndim(inputs) == 0)
 
 
 def simulate_batch(

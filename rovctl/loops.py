@@ -226,7 +226,7 @@ def output_feedback_loop(
     plant's rate. A derivative-surface controller's ``qdot`` input is fed by a
     differentiator of the velocity estimate: by default Levant's first-order robust
     exact differentiator (:func:`rovctl.levant_differentiator`, L =
-    :data:`OUTPUT_FEEDBACK_L`), whose ``z1`` output is the acceleration estimate. All
+    :data:`OUTPUT_FEEDBACK_L`), whose ``qdot_hat`` output is the acceleration estimate. All
     other signals connect by name as in :func:`tracking_loop`, with
     :func:`control.interconnect`.
 
