@@ -384,7 +384,7 @@ def run_batch(
 
 
 def _on_grid(inputs) -> bool:
-    """True when some external input is given as an array on the time grid."""
+    """Return True when some external input is given as an array on the time grid."""
     if isinstance(inputs, Mapping):
         return any(_on_grid(v) for v in inputs.values())
     return not (inputs is None or callable(inputs) or np.ndim(inputs) == 0)
