@@ -251,7 +251,7 @@ def _block_params(plan: LoopPlan, blk_params: list[dict], spec: AuditDesign):
     return own, plant
 
 
-def _simulate_chunk(loop, spec, tf, step, decimate, x0, pdraw, tol, first):
+def _simulate_chunk(loop, spec, tf, step, decimate, x0, pdraw, tol):
     sig = _signals(spec)
     names = list(dict.fromkeys(sig[r] for r in sig if r not in ("observer", "plant")))
     res = run_batch(
@@ -266,7 +266,7 @@ def _simulate_chunk(loop, spec, tf, step, decimate, x0, pdraw, tol, first):
         control=None,
         settling=_settling(spec, tol),
         progress=False,
-        validate=first,
+        validate=False,
         where="audit",
     )
     Y = {r: res.signal(sig[r]) for r in sig if r not in ("observer", "plant")}
@@ -474,6 +474,7 @@ def audit(
         drawn = {k: gen.uniform(lo, hi, n) for k, (lo, hi) in rng_used.items()}
         x0 = {where[k][1]: v for k, v in drawn.items() if where[k][0] == "x0"}
         pdraw = {where[k][1]: v for k, v in drawn.items() if where[k][0] == "param"}
+        plan.resolve_params(pdraw or None, batch=True, where="ranges")  # every draw, once
         runs_out, env_rows, time = _audit_runs(
             spec,
             loop,
@@ -537,12 +538,11 @@ def _audit_runs(
             sl = slice(start, min(n, start + chunk_size))
             cx0 = {k: v[sl] for k, v in x0.items()}
             cpar = {k: v[sl] for k, v in pdraw.items()}
-            res, Y, settle = _simulate_chunk(
-                loop, spec, tf, step, decimate, cx0, cpar, tol, start == 0
-            )
+            res, Y, settle = _simulate_chunk(loop, spec, tf, step, decimate, cx0, cpar, tol)
             time = res.time
-            blk, _ = plan.resolve_params(cpar or None, batch=True, validate=False)
+            blk, _, per_run = plan.resolve_params(cpar or None, batch=True, validate=False)
             own, plant = _block_params(plan, blk, spec)
+            own_keys, plant_keys = _block_keys(plan, per_run, spec)
             alive = np.flatnonzero(res.finite)
             if alive.size == res.n_runs:  # every run finite: no copies
                 chunk = Chunk(time, Y, settle, own, plant, tol)
@@ -551,8 +551,8 @@ def _audit_runs(
                     t=time,
                     Y={r: y[alive] for r, y in Y.items()},
                     settle={r: s[alive] for r, s in settle.items()},
-                    params=_take(own, alive, res.n_runs),
-                    plant=_take(plant, alive, res.n_runs),
+                    params=_take(own, alive, own_keys),
+                    plant=_take(plant, alive, plant_keys),
                     tol=tol,
                 )
             analyses = iter(analyze(spec, chunk) if alive.size else [])
@@ -581,11 +581,24 @@ def _audit_runs(
     return runs_out, env_rows, time
 
 
-def _take(p: dict, idx: np.ndarray, n: int) -> dict:
-    return {
-        k: (v[idx] if isinstance(v, np.ndarray) and v.ndim == 1 and v.size == n else v)
-        for k, v in p.items()
-    }
+def _take(p: dict, idx: np.ndarray, keys) -> dict:
+    return {k: (v[idx] if k in keys else v) for k, v in p.items()}
+
+
+def _block_keys(plan: LoopPlan, per_run, spec: AuditDesign):
+    """Return the per-run parameter names of the analysed block and of the plant."""
+
+    def keys(name):
+        if name not in plan.names:
+            return set()
+        i = plan.names.index(name)
+        return {k for j, k in per_run if j == i}
+
+    if spec.kind == "controller":
+        return keys(spec.signals["e1"].split(".", 1)[0]), set()
+    if spec.kind in ("thesis_observer", "st_observer"):
+        return keys(spec.signals["observer"]), keys(spec.signals["plant"])
+    return keys(plan.names[0]), set()
 
 
 # --- one run -------------------------------------------------------------------------------
@@ -692,7 +705,7 @@ def bounds_report(
     from .metrics import settling_time
 
     settle = {r: np.array([settling_time(t, Y[r][0], tol)]) for r in ("e1", "e2", "s")}
-    blk, _ = plan.resolve_params(params or None, validate=False)
+    blk = plan.resolve_params(params or None, validate=False).params
     own, _ = _block_params(plan, blk, spec)
     chunk = Chunk(t, Y, settle, own, {}, dict.fromkeys(spec.tol, tol))
     ana = ANALYZERS["controller"](spec, chunk)[0]

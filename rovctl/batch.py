@@ -65,8 +65,8 @@ class BatchResult(RunTable):
         ``ISE_<e>`` for each error signal, ``ISV`` of the control signal (eqs. 5.3-5.5),
         ``total_variation_rate`` and ``reversals_per_second`` of the control signal
         (:func:`rovctl.chattering_index`), ``hf_power_fraction`` (only when the full,
-        undecimated control series is kept), ``final_<e>`` (the error at ``t_final``)
-        and ``settle_<signal>`` (:func:`rovctl.settling_time`, ``inf`` when not
+        undecimated control series is kept on a uniform grid), ``final_<e>`` (the error
+        at ``t_final``) and ``settle_<signal>`` (:func:`rovctl.settling_time`, ``inf`` when not
         settled). NaN for runs that went non-finite.
     finite : numpy.ndarray of bool, shape (n_runs,)
         ``False`` for a run whose state, state derivative or a recorded signal became
@@ -197,14 +197,20 @@ def check_settings(
     else:
         keep = list(labels) if outputs is None else _names(plan, outputs, "outputs")
     grid = FixedGrid(0.0, tf, step)
+    # Whatever is kept: states, stages and buffers, every signal and a few temporaries
+    # per signal, the recorder's accumulators -- per run.
+    per_run = plan.nstates * (tableau.n_stages + 4) + 4 * (plan.ny + plan.nu_sub) + 64
     if keep is not None:
         nt = (len(grid) - 1) // decimate + 1
+        what = f"the time series of {len(keep)} signals x {n_runs} runs"
         check_memory(
-            8.0 * nt * (len(keep) * n_runs + 1),
-            f"the time series of {len(keep)} signals x {n_runs} runs",
+            8.0 * (nt * (len(keep) * n_runs + 1) + per_run * n_runs),
+            what,
             t_final=tf,
             dt=step,
         )
+    else:
+        check_memory(8.0 * per_run * n_runs, f"the arrays of {n_runs} runs", t_final=tf, dt=step)
     name = solver if isinstance(solver, str) else getattr(solver, "__name__", str(solver))
     return Settings(tf, step, str(name), tableau, keep, decimate, errors, control, checked)
 
@@ -236,14 +242,9 @@ def _compact(good, y, K, Y, blk_params, arrays):
     return y, K, np.empty_like(y), np.empty_like(y), np.empty_like(y), Y
 
 
-def _integrate(rhs, ctx, X0, blk_params, grid, tableau, ext, rec, bar) -> None:
+def _integrate(rhs, ctx, X0, blk_params, per_run, grid, tableau, ext, rec, bar) -> None:
     ns, n = X0.shape
-    arrays = [
-        (i, k)
-        for i, p in enumerate(blk_params)
-        for k, v in p.items()
-        if isinstance(v, np.ndarray) and v.ndim == 1 and v.size == n
-    ]
+    arrays = list(per_run)  # the per-run parameter arrays, compacted with the runs
     if ext.constant:
         E0 = ext.at(0.0)
 
@@ -324,8 +325,9 @@ def run_batch(
         The result (no non-finite warning is issued here).
     """
     plan = loop_plan(loop)
+    blk_params, plengths, per_run = plan.resolve_params(params, batch=True, validate=validate)
+    plan.refresh(blk_params, per_run)
     plan.require_order(where)
-    blk_params, plengths = plan.resolve_params(params, batch=True, validate=validate)
     parsed, xlengths = plan.initial_states(x0, batch=True)
     n = _batch_size(n_runs, {**xlengths, **plengths})
     st = check_settings(
@@ -346,7 +348,7 @@ def run_batch(
     needs_array = st.keep is not None or _on_grid(inputs)
     T = grid.array() if needs_array else None
     ext = ExternalInputs(plan.input_labels, inputs, T)
-    rhs, ctx = plan.array_evaluator(blk_params, X0, where=where)
+    rhs, ctx = plan.array_evaluator(blk_params, X0, where=where, per_run=per_run)
     rec = Recorder(
         plan,
         grid,
@@ -360,7 +362,7 @@ def run_batch(
     bar = progress_bar(progress, grid.n_points, where, "step", delay=2.0)
     try:
         with np.errstate(all="ignore"):
-            _integrate(rhs, ctx, X0, blk_params, grid, st.tableau, ext, rec, bar)
+            _integrate(rhs, ctx, X0, blk_params, per_run, grid, st.tableau, ext, rec, bar)
             time = T[:: st.decimate] if st.keep is not None else None
             outs, metrics = rec.result(time)
     finally:

@@ -2,13 +2,14 @@
 
 from __future__ import annotations
 
+import warnings
 from collections.abc import Callable, Mapping, Sequence
 
 import control as ct
 import numpy as np
 
 from .backend import backend_for, unpack
-from .validation import NONFINITE_ERRORS, nonfinite_error
+from .validation import NONFINITE_ERRORS, nonfinite_error, user_stacklevel
 
 Kernel = Callable[..., list]
 
@@ -190,6 +191,14 @@ class Block(ct.NonlinearIOSystem):
         # python-control calls this once per simulation (and per dynamics()/output() call)
         # with the merged parameters; validate what differs from what was last checked.
         super()._update_params(params, *args, **kwargs)
+        for old, new in self.param_aliases.items():
+            if params and old in params and old not in self.params:
+                warnings.warn(
+                    f"parameter {old!r} of {self.name!r} is deprecated (now {new!r}); "
+                    f"python-control's own path ignores it: use {new!r}",
+                    DeprecationWarning,
+                    stacklevel=user_stacklevel(),
+                )
         own = {k: self._current_params[k] for k in self.params if k in self._current_params}
         if not _same(own, self._checked):
             self.validate(own)

@@ -31,6 +31,7 @@ import math
 import warnings
 from collections.abc import Mapping
 from dataclasses import dataclass, field
+from typing import ClassVar
 
 import numpy as np
 
@@ -157,8 +158,8 @@ class Checks:
         return not self.failed
 
 
-@dataclass(frozen=True)
-class BoundRecord:
+@dataclass(frozen=True, eq=True)
+class BoundRecord(Mapping):
     """A settling-time bound and its hypotheses (see :mod:`rovctl.bound_record`).
 
     Attributes
@@ -294,8 +295,24 @@ class BoundRecord:
             out[k] = v.as_dict() if isinstance(v, BoundRecord) else v
         return out
 
-    def __getitem__(self, key: str):
+    # Deprecated dict interface (records were dicts): rec["value"], rec.get("value"),
+    # "value" in rec, dict(rec), with the former values ("pass: ..." condition strings).
+    _KEYS: ClassVar[tuple[str, ...]] = (
+        "name",
+        "equation",
+        "formula",
+        "value",
+        "applicable",
+        "conditions",
+        "inputs",
+        "evaluates_to",
+        "note",
+    )
+
+    def __getitem__(self, key):
         """Return a field by name: deprecated dict-style access (records were dicts)."""
+        if not isinstance(key, str) or (key not in self._KEYS and key not in self.extra):
+            raise KeyError(key)
         warnings.warn(
             f"bound records are BoundRecord objects: use record.{key}, not record[{key!r}]",
             DeprecationWarning,
@@ -306,6 +323,14 @@ class BoundRecord:
         if key == "conditions":
             return [f"{c.status}: {c.text}" for c in self.conditions]
         return getattr(self, key)
+
+    def __iter__(self):
+        """Iterate over the former dict keys (deprecated dict interface)."""
+        return iter((*self._KEYS, *self.extra))
+
+    def __len__(self) -> int:
+        """Return the number of former dict keys (deprecated dict interface)."""
+        return len(self._KEYS) + len(self.extra)
 
 
 def safe_value(fun) -> float | None:

@@ -151,34 +151,36 @@ _BASE_INPUTS = ["theta", "q", "theta_d", "q_d", "qdot_d"]
 def _validator(design: ControllerDesign) -> Callable:
     th = f"{design.theorem} ({design.name})"
 
-    def validate(p):
+    def validate(p, warn=True):
+        def theorem(ok, text):
+            if warn:
+                V.theorem(ok, text, stacklevel=V.user_stacklevel())
+
         V.finite("a1_hat", p["a1_hat"])
         V.finite("a2_hat", p["a2_hat"])
         V.nonzero("b_hat", p["b_hat"])
         odd = [(a, V.positive(a, p[a], strict=False)) for a in ("alpha1", "alpha3")]
         even = [(a, V.positive(a, p[a], strict=False)) for a in ("alpha2", "alpha4")]
         low = [f"{a} = {v:g}" for a, v in odd if not v > 1.0]
-        V.theorem(
+        theorem(
             not low,
             f"{th} asks alpha_(2i-1) > 1 (eqs. {design.eqs}); got {', '.join(low)}. The run "
             "proceeds, but the theorem's finite-time claim does not cover it.",
-            stacklevel=5,
         )
         out = [f"{a} = {v:g}" for a, v in even if not 1.0 < v < 2.0]
-        V.theorem(
+        theorem(
             not out,
             f"{th} asks 1 < alpha_(2i) < 2 (eqs. {design.eqs}); got {', '.join(out)}.",
-            stacklevel=5,
         )
         k = V.positive("k", p["k"], strict=False)
         V.open_interval("beta", p["beta"], 0.0, 1.0)
         if design.adaptive:
             r = V.positive("r", p["r"], strict=False)
-            V.theorem(0.0 < r < 1.0, f"{th} asks 0 < r < 1; got r = {r:g}.", stacklevel=5)
+            theorem(0.0 < r < 1.0, f"{th} asks 0 < r < 1; got r = {r:g}.")
         else:
             eta = "eta1" if design.surface == "integral" else "eta2"
             V.positive(eta, p[eta], strict=False)
-            V.theorem(k > 0.0, f"{th} asks k > 0; got k = {k:g}.", stacklevel=5)
+            theorem(k > 0.0, f"{th} asks k > 0; got k = {k:g}.")
 
     return validate
 
@@ -210,6 +212,7 @@ def controller(
     inputs: Sequence[str] | None = None,
     outputs: Sequence[str] | None = None,
     states: Sequence[str] | None = None,
+    warn: bool = True,
     eta: float | None = None,
 ) -> Block:
     r"""Create any of the four controllers by name; see :func:`ntsmc1` and siblings.
@@ -252,6 +255,10 @@ def controller(
         System name.
     inputs, outputs, states : list of str, optional
         Overrides of the signal names listed in :func:`ntsmc1`.
+    warn : bool, default True
+        Warn (:class:`rovctl.TheoremConditionWarning`) for values outside the theorem's
+        hypotheses; False builds the block silently (without touching the warning
+        filters, so it is safe in threads).
     eta : float, optional
         Deprecated alias of the design's `eta1` / `eta2`.
 
@@ -313,7 +320,7 @@ def controller(
     else:
         params[own] = 0.3 if given[own] is None else given[own]
     validate = _validator(d)
-    validate(params)
+    validate(params, warn=warn)
     params = {name: float(v) for name, v in params.items()}
 
     base = _BASE_INPUTS if integral else [*_BASE_INPUTS, "qdot"]

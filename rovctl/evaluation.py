@@ -273,17 +273,18 @@ def _stack(values, count: int, n: int) -> np.ndarray:
     return arr
 
 
-def _run_params(p: dict, n: int, runs) -> list[dict]:
+def _run_params(p: dict, keys, runs) -> list[dict]:
+    """One parameter dict per run: the per-run arrays (``keys``) at that run."""
     per = []
     for i in runs:
-        d = {}
-        for k, v in p.items():
-            d[k] = float(v[i]) if isinstance(v, np.ndarray) and v.ndim == 1 and v.size == n else v
+        d = dict(p)
+        for k in keys:
+            d[k] = float(p[k][i])
         per.append(d)
     return per
 
 
-def array_kernels(part, p: dict, X0: np.ndarray, ctx: BatchContext, where: str):
+def array_kernels(part, p: dict, X0: np.ndarray, ctx: BatchContext, where: str, keys=()):
     """Return ``(output, dynamics, step)`` for a batch, broadcast if the functions allow it."""
     sub = part.system
     if part.block:
@@ -300,7 +301,7 @@ def array_kernels(part, p: dict, X0: np.ndarray, ctx: BatchContext, where: str):
     def call_upd(t, X, U, pp, n):
         return _rows(upd(t, X, U, pp), nx, n, name, "updfcn")
 
-    broadcasts, reason = _probe_broadcast(sub, p, X0, ctx.n, call_out, call_upd)
+    broadcasts, reason = _probe_broadcast(sub, p, X0, ctx.n, call_out, call_upd, keys)
     if broadcasts:
 
         def output(t, x, u, pp, m):
@@ -326,12 +327,14 @@ def array_kernels(part, p: dict, X0: np.ndarray, ctx: BatchContext, where: str):
             n = ctx.n
             X, U = _stack(x, nx, n), _stack(u, nu, n)
             res = np.empty((count, n))
-            for i, pi in enumerate(_run_params(pp, n, range(n))):
+            for i, pi in enumerate(_run_params(pp, keys, range(n))):
                 with np.errstate(all="ignore"):
                     try:
                         res[:, i] = call(t, X[:, i : i + 1], U[:, i : i + 1], pi, 1)[:, 0]
-                    except V.NONFINITE_ERRORS:
-                        if V.all_finite(X[:, i], U[:, i]):
+                    except V.NONFINITE_ERRORS as exc:
+                        # an overflow, or a domain error at a non-finite point: this run
+                        # is non-finite (the engine drops it); a finite-point error is a bug
+                        if not isinstance(exc, OverflowError) and V.all_finite(X[:, i], U[:, i]):
                             raise
                         res[:, i] = np.nan
             return list(res)
@@ -349,18 +352,32 @@ def array_kernels(part, p: dict, X0: np.ndarray, ctx: BatchContext, where: str):
     return per_run(call_out1, ny), per_run(call_upd1, nx), None
 
 
-def _probe_broadcast(sub, p, X0, n, call_out, call_upd) -> tuple[bool, str]:
-    """Check that the system evaluates a batch of 3 runs as it evaluates each run alone."""
-    K = 3
-    cols = [min(j, n - 1) for j in range(K)]
+def _probe_columns(X0: np.ndarray, n: int) -> list[int]:
+    """Return the runs to probe: the first, and those at the extremes of every state."""
+    cols = [0]
+    for row in X0:
+        cols += [int(np.argmin(row)), int(np.argmax(row))]
+    cols = list(dict.fromkeys(cols))[:7]
+    while len(cols) < 3:
+        cols.append(cols[-1])
+    return cols
+
+
+def _probe_broadcast(sub, p, X0, n, call_out, call_upd, keys) -> tuple[bool, str]:
+    """Check that the system evaluates a batch as it evaluates each run alone.
+
+    The probe batch holds the first run and the runs at the extremes of each initial
+    state (so that code branching on values sees different branches), each nudged to be
+    distinct, with distinct inputs.
+    """
+    cols = _probe_columns(X0, n) if X0.size else [0, 0, 0]
+    K = len(cols)
     X = X0[:, cols].astype(float).copy() if X0.size else np.zeros((sub.nstates, K))
-    X += (np.arange(K) - 1.0)[None, :] * 0.01 * (1.0 + np.abs(X))
-    U = (np.arange(K) - 1.0)[None, :] * 0.1 * np.ones((sub.ninputs, 1))
-    pb = {
-        k: (v[cols] if isinstance(v, np.ndarray) and v.ndim == 1 and v.size == n else v)
-        for k, v in p.items()
-    }
-    singles = _run_params(pb, K, range(K))
+    spread = np.arange(K) - (K - 1) / 2.0
+    X += spread[None, :] * 0.01 * (1.0 + np.abs(X))
+    U = spread[None, :] * 0.1 * np.ones((sub.ninputs, 1))
+    pb = {k: (p[k][cols] if k in keys else v) for k, v in p.items()}
+    singles = _run_params(pb, keys, range(K))
     for what, call, fn in (("output", call_out, sub.outfcn), ("update", call_upd, sub.updfcn)):
         if fn is None or (what == "update" and sub.nstates == 0):
             continue

@@ -14,10 +14,21 @@ from collections.abc import Mapping, Sequence
 import control as ct
 import numpy as np
 
-__all__ = ["declare_feedthrough", "declared_feedthrough", "probe_feedthrough"]
+__all__ = [
+    "declarations_version",
+    "declare_feedthrough",
+    "declared_feedthrough",
+    "probe_feedthrough",
+]
 
 
 _DECLARED: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+_VERSION = [0]  # bumped by every declaration, so that plans built before it are rebuilt
+
+
+def declarations_version() -> int:
+    """Return a counter that changes whenever :func:`declare_feedthrough` is called."""
+    return _VERSION[0]
 
 
 def declare_feedthrough(
@@ -66,6 +77,7 @@ def declare_feedthrough(
             raise ValueError(f"depends[{y!r}]: {bad} are not inputs of {system.name!r}: {ins}")
         clean[y] = tuple(us)
     _DECLARED[system] = {y: clean.get(y, ()) for y in outs}
+    _VERSION[0] += 1
     return system
 
 

@@ -34,6 +34,7 @@ import warnings
 import weakref
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
+from typing import NamedTuple
 
 import control as ct
 import numpy as np
@@ -49,10 +50,10 @@ from .evaluation import (
     same_param,
     scalar_kernels,
 )
-from .feedthrough import declared_feedthrough, probe_feedthrough
+from .feedthrough import declarations_version, declared_feedthrough, probe_feedthrough
 from .inputs import is_number
 
-__all__ = ["Evaluation", "LoopPlan", "Part", "loop_plan"]
+__all__ = ["Evaluation", "LoopPlan", "Part", "Resolved", "loop_plan"]
 
 Source = tuple[float, str, int]
 """A term of a linear combination: ``(coefficient, 'y' | 'e', index)``: subsystem output
@@ -98,6 +99,7 @@ class Part:
     inputs: list = field(default_factory=list)
     depends: dict = field(default_factory=dict)
     feedthrough: str = "declared"
+    probed_with: dict | None = None
 
     @property
     def params(self) -> dict:
@@ -129,6 +131,14 @@ class Evaluation:
     check: tuple[int, ...] = ()
 
 
+class Resolved(NamedTuple):
+    """Result of :meth:`LoopPlan.resolve_params`."""
+
+    params: list
+    lengths: dict
+    per_run: list
+
+
 _PLANS: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
 
 
@@ -149,8 +159,8 @@ def loop_plan(system: ct.InputOutputSystem) -> LoopPlan:
         plan = _PLANS.get(system)
     except TypeError:  # unhashable or not weak-referenceable
         return LoopPlan(system)
-    if plan is None:
-        plan = LoopPlan(system)
+    if plan is None or plan.version != declarations_version():
+        plan = LoopPlan(system)  # new, or built before a feedthrough declaration
         _PLANS[system] = plan
     return plan
 
@@ -200,6 +210,7 @@ class LoopPlan:
         if system.isdtime(strict=True):
             raise ValueError(f"system {system.name!r} must be continuous time (dt = 0)")
         self.system = system
+        self.version = declarations_version()
         self.state_labels = list(system.state_labels)
         self.output_labels = list(system.output_labels)
         self.input_labels = list(system.input_labels)
@@ -287,12 +298,49 @@ class LoopPlan:
             return
         params = dict(sub.params)
         params.update(self.loop_params)
+        self._probe(part, params)
+
+    @staticmethod
+    def _probe(part: Part, params: dict) -> None:
+        sub = part.system
         probed = probe_feedthrough(sub, params)
+        part.probed_with = params
         if probed is None:
             part.depends = {y: tuple(sub.input_labels) for y in sub.output_labels}
             part.feedthrough = "assumed"
         else:
             part.depends, part.feedthrough = probed, "probed"
+
+    def refresh(self, blk_params: list[dict], per_run=()) -> None:
+        """Probe again the user systems whose parameters differ from those probed.
+
+        A user's output may read an input or not depending on its parameters (a gain
+        that is 0 by default); the feedthrough map, and with it the evaluation order,
+        follow the parameters of the run. Per-run arrays are probed at their first run.
+
+        Parameters
+        ----------
+        blk_params : list of dict
+            From :meth:`resolve_params`.
+        per_run : sequence of (int, str)
+            Its per-run arrays.
+        """
+        changed = False
+        for part in self.parts:
+            if part.feedthrough not in ("probed", "assumed"):
+                continue
+            p = dict(blk_params[part.index])
+            for i, k in per_run:
+                if i == part.index:
+                    p[k] = float(p[k][0])
+            old = part.probed_with or {}
+            if old.keys() == p.keys() and all(same_param(old[k], p[k]) for k in p):
+                continue
+            before = dict(part.depends)
+            self._probe(part, p)
+            changed |= part.depends != before
+        if changed:
+            self.order, self.cycle = self._schedule()
 
     def _schedule(self):
         parts, ny = self.parts, self.ny
@@ -428,7 +476,7 @@ class LoopPlan:
         batch: bool = False,
         validate: bool = True,
         where: str = "params",
-    ) -> tuple[list[dict], dict[str, int]]:
+    ) -> Resolved:
         """Resolve parameter overrides into one dict per subsystem.
 
         Each subsystem gets, as in python-control, its own defaults updated with the
@@ -452,8 +500,10 @@ class LoopPlan:
 
         Returns
         -------
-        tuple
-            ``(per-subsystem dicts, {key: length} of the per-run arrays)``.
+        Resolved
+            ``(params, lengths, per_run)``: the per-subsystem dicts, ``{key: length}`` of
+            the per-run arrays, and the ``(subsystem index, name)`` of every per-run array
+            (an array-valued default of a user's system is not one).
 
         Raises
         ------
@@ -487,6 +537,11 @@ class LoopPlan:
                             key,
                         )
                     _deprecated_param(f"{bname}.{pname}", f"{bname}.{new}")
+                    if f"{bname}.{new}" in params or new in params:
+                        raise ValueError(
+                            f"{where}: {key!r} and its new name {new!r} are both given; "
+                            f"give {new!r} only"
+                        )
                     pname = new
                 owners = [part.index]
                 target = specific.setdefault(part.index, {})
@@ -506,6 +561,11 @@ class LoopPlan:
                             key,
                         )
                     _deprecated_param(key, new)
+                    if new in params:
+                        raise ValueError(
+                            f"{where}: {key!r} and its new name {new!r} are both given; "
+                            f"give {new!r} only"
+                        )
                     key = pname = new
                 owners = self._owners(key)
                 target = generic
@@ -514,12 +574,19 @@ class LoopPlan:
             target[pname] = self._value(label, pname, value, owners, batch, lengths)
 
         blk_params = []
+        per_run = []
         for part in self.parts:
             local = dict(part.params)
             local.update(loop_params)
             local.update(generic)
             local.update(specific.get(part.index, {}))
             blk_params.append(local)
+            given = {**generic, **specific.get(part.index, {})}
+            per_run += [
+                (part.index, k)
+                for k, v in given.items()
+                if isinstance(v, np.ndarray) and k in local and local[k] is v
+            ]
         if validate:
             for part in self.parts:
                 if not (part.block and part.system.validator is not None):
@@ -531,7 +598,7 @@ class LoopPlan:
                         over[k] = loop_params[k]
                 if over:
                     _validate_block(part.system, over)
-        return blk_params, lengths
+        return Resolved(blk_params, lengths, per_run)
 
     def _value(self, name: str, key: str, value, owners: list[int], batch: bool, lengths):
         """Check one parameter value; return it as stored in the per-block dicts."""
@@ -628,8 +695,10 @@ class LoopPlan:
                     parsed[key] = arr
                     lengths[name] = arr.size
             return ("dict", parsed), lengths
-        arr = V.number_array("x0", x0)
         ns = self.nstates
+        if ns == 0 and np.size(x0) == 0:
+            return np.zeros(0), lengths  # a system without states
+        arr = V.number_array("x0", x0)
         if arr.ndim == 1 and arr.size == ns:
             return arr.copy(), lengths
         if batch and arr.ndim == 2 and arr.shape[1] == ns:
@@ -689,7 +758,7 @@ class LoopPlan:
         kernels = [scalar_kernels(p) for p in self.parts]
         return evaluator(self, kernels, blk_params, SCALAR, None)
 
-    def array_evaluator(self, blk_params: list[dict], X0: np.ndarray, *, where: str):
+    def array_evaluator(self, blk_params: list[dict], X0: np.ndarray, *, where: str, per_run=()):
         """Return the batch evaluation ``rhs(t, state, out, e) -> Y`` of the plan.
 
         ``state`` has shape ``(nstates, n)``; the derivative is written into ``out``; the
@@ -707,6 +776,8 @@ class LoopPlan:
             Initial states (the probe evaluates near them).
         where : str
             Caller name for messages.
+        per_run : sequence of (int, str)
+            The per-run arrays of `blk_params` (:meth:`resolve_params`'s ``per_run``).
 
         Returns
         -------
@@ -716,8 +787,16 @@ class LoopPlan:
         """
         self.require_order(where)
         ctx = BatchContext(X0.shape[1])
+        keys = {i: {k for j, k in per_run if j == i} for i in range(len(self.parts))}
         kernels = [
-            array_kernels(part, blk_params[part.index], X0[part.xs[0] : part.xs[1]], ctx, where)
+            array_kernels(
+                part,
+                blk_params[part.index],
+                X0[part.xs[0] : part.xs[1]],
+                ctx,
+                where,
+                keys[part.index],
+            )
             for part in self.parts
         ]
         rhs = evaluator(self, kernels, blk_params, MemoArray(), ctx)
@@ -730,7 +809,9 @@ class LoopPlan:
 
 def _deprecated_param(old: str, new: str) -> None:
     warnings.warn(
-        f"parameter {old!r} is deprecated; use {new!r}", DeprecationWarning, stacklevel=4
+        f"parameter {old!r} is deprecated; use {new!r}",
+        DeprecationWarning,
+        stacklevel=V.user_stacklevel(),
     )
 
 

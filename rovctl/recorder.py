@@ -188,8 +188,9 @@ class Recorder:
                 and self.control in self.keep
                 and time is not None
                 and len(time) > 2
+                and np.allclose(np.diff(time), time[1] - time[0], rtol=1e-6, atol=0.0)
                 and DEFAULT_CUTOFF_HZ < 0.5 / (time[1] - time[0])
-            ):
+            ):  # the spectral index needs a uniform grid (a shortened last step is not)
                 j = self.keep.index(self.control)
                 col = np.full(n, np.nan)
                 for i in ids:

@@ -41,6 +41,8 @@ def jsonable(value):
     >>> jsonable({"a": float("inf"), "b": (1, 2.5)})
     {'a': None, 'b': [1, 2.5]}
     """
+    if hasattr(value, "as_dict") and not isinstance(value, dict):
+        return jsonable(value.as_dict())
     if isinstance(value, Mapping):
         return {str(k): jsonable(v) for k, v in value.items()}
     if isinstance(value, (list, tuple)):
@@ -56,8 +58,6 @@ def jsonable(value):
         return v if math.isfinite(v) else None
     if isinstance(value, np.ndarray):
         return jsonable(value.tolist())
-    if hasattr(value, "as_dict"):
-        return jsonable(value.as_dict())
     return str(value)
 
 

@@ -89,8 +89,8 @@ def check_memory(nbytes: float, what: str, *, t_final: float, dt: float) -> None
         f"t_final = {t_final:g} s with dt = {dt:g} s gives {t_final / dt:.3g} steps; "
         f"{what} would need about {nbytes / 2**30:.3g} GiB, more than the "
         f"{MEMORY_FRACTION * avail / 2**30:.3g} GiB available; shorten t_final, raise dt, "
-        "keep fewer outputs or decimate (simulate_batch with metrics_only=True keeps "
-        "memory independent of the horizon)"
+        "keep fewer outputs, decimate or run fewer runs at a time (simulate_batch with "
+        "metrics_only=True keeps memory independent of the horizon)"
     )
 
 

@@ -12,7 +12,7 @@ from .inputs import ExternalInputs
 from .plan import LoopPlan, loop_plan
 from .settings import check_horizon, check_memory
 from .solvers import FixedGrid, FixedStepSolver, get_solver
-from .validation import SimulationError
+from .validation import NONFINITE_ERRORS, SimulationError, nonfinite_error
 
 __all__ = ["default_initial_state", "simulate"]
 
@@ -64,8 +64,8 @@ def _one_pass_system(plan: LoopPlan, blk_params: list[dict], ext: ExternalInputs
         return rhs(t, x.tolist(), at(t) if at else u.tolist())
 
     def outfcn(t, x, u, _):
-        E = at(t) if at else u.tolist()
-        return select(out(t, x.tolist(), E), E)
+        E = at(t) if at else np.asarray(u, dtype=float).tolist()
+        return select(out(t, np.asarray(x, dtype=float).tolist(), E), E)
 
     return ct.nlsys(
         updfcn,
@@ -91,11 +91,15 @@ def _python_control_system(plan: LoopPlan, blk_params: list[dict], ext: External
         for part, p in zip(plan.parts, blk_params, strict=True):
             sub = copy.copy(part.system)
             sub.params = dict(p)
+            if not part.block:
+                _guard_overflow(sub)
             run.syslist.append(sub)
         run.params = {}
     else:
         run = copy.copy(system)
         run.params = dict(blk_params[0])
+        if not plan.parts[0].block:
+            _guard_overflow(run)
     if not ext.callable:
         return run
     # A callable input, evaluated at the exact stage times around python-control's path.
@@ -116,6 +120,25 @@ def _python_control_system(plan: LoopPlan, blk_params: list[dict], ext: External
         states=plan.state_labels,
         name=system.name,
     )
+
+
+def _guard_overflow(sub) -> None:
+    """Make a user system's overflow a SimulationError, as on the one-pass path."""
+    for attr in ("updfcn", "outfcn"):
+        fn = getattr(sub, attr)
+        if fn is None:
+            continue
+
+        def guarded(t, x, u, p, _fn=fn):
+            try:
+                return _fn(t, x, u, p)
+            except NONFINITE_ERRORS as exc:
+                err = nonfinite_error(exc, t, x, u)
+                if err is None:
+                    raise
+                raise err from None
+
+        setattr(sub, attr, guarded)
 
 
 # Bytes per time point held by input_output_response and the solver: the grid, states
@@ -215,7 +238,8 @@ def simulate(
     tf, step = check_horizon(t_final, dt)
     method = get_solver(solver)
     plan = loop_plan(system)
-    blk_params, _ = plan.resolve_params(params)
+    blk_params = plan.resolve_params(params).params
+    plan.refresh(blk_params)
     parsed, _ = plan.initial_states(x0)
     X0 = plan.single_state(parsed)
     grid = FixedGrid(0.0, tf, step)

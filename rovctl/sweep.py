@@ -27,7 +27,6 @@ from .batch import AUTO, BatchResult, check_settings, run_batch, warn_nonfinite
 from .plan import loop_plan
 from .progress import progress_bar
 from .records import MetricTable, RunTable
-from .validation import TheoremConditionWarning
 
 __all__ = ["SweepResult", "sweep"]
 
@@ -116,45 +115,53 @@ def _check_spec(loop_spec):
     return loop_spec
 
 
-def _check_picklable(spec, executor) -> None:
-    """Check that a process pool can send the loop (or its factory) to its workers."""
+def _check_picklable(spec, executor, what: str = "loop_spec") -> None:
+    """Check that a process pool can send the loop factory (or inputs) to its workers."""
     if not isinstance(executor, ProcessPoolExecutor) or isinstance(spec, str):
-        return  # in-process, or an executor (dask) that pickles closures itself
+        return  # in-process, threads, or an executor (dask) that pickles closures itself
+    if isinstance(spec, ct.InputOutputSystem):
+        raise TypeError(
+            "loop_spec: a loop object cannot be sent to a process pool (python-control "
+            "interconnections and rovctl's blocks hold closures, which pickle cannot send); "
+            "pass a module-level function that builds the loop, or use executor='serial', a "
+            "ThreadPoolExecutor or a dask.distributed executor"
+        )
     try:
         pickle.dumps(spec)
     except Exception as exc:
-        what = "loop" if isinstance(spec, ct.InputOutputSystem) else "loop factory"
+        kind = "loop factory" if what == "loop_spec" else "callable"
         raise TypeError(
-            f"loop_spec: the {what} cannot be sent to a process pool ({type(exc).__name__}: "
+            f"{what}: the {kind} cannot be sent to a process pool ({type(exc).__name__}: "
             f"{str(exc).splitlines()[0]}); define it (and the functions of its systems) at "
-            "module level, or use executor='serial' or a dask.distributed executor"
+            "module level, or use executor='serial', threads or a dask.distributed executor"
         ) from None
 
 
 def _run_chunk(loop_spec, x0, params, settings):
-    """Run one chunk (executed in a worker); values were validated by :func:`sweep`."""
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", TheoremConditionWarning)
-        loop = _build_loop(loop_spec)
-        return run_batch(
-            loop,
-            settings["t_final"],
-            n_runs=None,
-            x0=x0 or None,
-            params=params or None,
-            dt=settings["dt"],
-            solver=settings["solver"],
-            inputs=settings["inputs"],
-            outputs=None,
-            decimate=1,
-            metrics_only=settings["metrics_only"],
-            errors=settings["errors"],
-            control=settings["control"],
-            settling=settings["settling"],
-            progress=False,
-            validate=False,
-            where="sweep",
-        )
+    """Run one chunk (executed in a worker); values were validated by :func:`sweep`.
+
+    It changes no warning filter (a thread pool shares them): validation warnings were
+    issued once by the sweep, and the chunk runs without validating.
+    """
+    return run_batch(
+        _build_loop(loop_spec),
+        settings["t_final"],
+        n_runs=None,
+        x0=x0 or None,
+        params=params or None,
+        dt=settings["dt"],
+        solver=settings["solver"],
+        inputs=settings["inputs"],
+        outputs=None,
+        decimate=1,
+        metrics_only=settings["metrics_only"],
+        errors=settings["errors"],
+        control=settings["control"],
+        settling=settings["settling"],
+        progress=False,
+        validate=False,
+        where="sweep",
+    )
 
 
 # --- the sweep ----------------------------------------------------------------------------
@@ -351,7 +358,8 @@ def sweep(
     total = next(iter(cols.values())).size
 
     # Validate everything once, here: names, shapes, parameter values (warnings once).
-    plan = loop_plan(_build_loop(spec))
+    loop = _build_loop(spec)
+    plan = loop_plan(loop)
     plan.require_order("sweep")
     x0, params = _split(plan, cols)
     st = check_settings(
@@ -373,10 +381,13 @@ def sweep(
         for a, b in bounds
     ]
     pool, close = _executor(executor, len(tasks))
+    if not isinstance(pool, ProcessPoolExecutor) and not _is_dask(pool):
+        # in-process or threads: the loop built above, not a new one per chunk
+        tasks = [(loop, *task[1:]) for task in tasks]
     try:
         _check_picklable(spec, pool)
         if callable(inputs):
-            _check_picklable(inputs, pool)
+            _check_picklable(inputs, pool, "inputs")
         results = _run_chunks(
             tasks, settings, bounds, pool, progress_bar(progress, total, "sweep", "run")
         )
@@ -465,6 +476,10 @@ def _run_chunks(tasks, settings, bounds, pool, bar) -> list[BatchResult]:
         if bar is not None:
             bar.close()
     return results
+
+
+def _is_dask(pool) -> bool:
+    return pool is not None and type(pool).__module__.split(".")[0] == "distributed"
 
 
 def _loop_name(spec) -> str:

@@ -22,7 +22,6 @@ from .progress import progress_bar
 from .records import AliasDict
 from .signals import state_disturbance, thesis_reference
 from .simulation import simulate
-from .validation import TheoremConditionWarning
 
 __all__ = [
     "DESIGNS",
@@ -94,9 +93,7 @@ def thesis_loop(design: str, **controller_kwargs) -> ct.InterconnectedSystem:
     control.InterconnectedSystem
         The loop from :func:`rovctl.tracking_loop`, plant initial state set.
     """
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", TheoremConditionWarning)
-        ctrl = controller(design, **controller_kwargs)
+    ctrl = controller(design, **{"warn": False, **controller_kwargs})
     return tracking_loop(
         ctrl,
         plant=rov_pitch_plant(0.6, 3.0, 2.0, x0=THESIS_X0),

@@ -203,6 +203,25 @@ def number_array(name: str, value, *, ndim: int | None = None) -> np.ndarray:
     return arr
 
 
+def user_stacklevel() -> int:
+    """Return the ``stacklevel`` that points a warning at the first caller outside rovctl.
+
+    Warnings raised deep inside rovctl (a parameter resolved for a batch run, a block
+    validated on python-control's own path) are attributed to the user's line.
+    """
+    import sys
+
+    frame = sys._getframe(1)
+    level = 1
+    while frame is not None:
+        name = frame.f_globals.get("__name__", "")
+        if not (name == "rovctl" or name.startswith("rovctl.")):
+            return level
+        frame = frame.f_back
+        level += 1
+    return level
+
+
 def theorem(condition: bool, message: str, stacklevel: int = 3) -> None:
     """Warn with :class:`TheoremConditionWarning` when ``condition`` is false."""
     if not condition:

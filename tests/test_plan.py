@@ -147,14 +147,14 @@ def test_python_controls_shared_dict_rule_is_kept():
     # rovctl keeps that rule (the same numbers as input_output_response).
     loop = _two_lags(3.0, 2.0)
     assert loop.params == {"tau": 2.0}
-    blk, _ = LoopPlan(loop).resolve_params(None)
+    blk = LoopPlan(loop).resolve_params(None).params
     assert [p["tau"] for p in blk] == [2.0, 2.0]
 
 
 def test_name_sets_every_block_and_block_name_one_block_and_wins():
     loop = _two_lags()
     plan = LoopPlan(loop)
-    blk, _ = plan.resolve_params({"tau": 2.0, "f1.tau": 3.0})
+    blk = plan.resolve_params({"tau": 2.0, "f1.tau": 3.0}).params
     assert [p["tau"] for p in blk] == [3.0, 2.0]
     # The same run three ways: simulate, the batch engine, and python-control on a loop
     # built with those values as defaults (the independent reference).
@@ -252,7 +252,7 @@ def test_deprecated_names_still_work(quiet):
     assert obs.params["st_k1"] == 5.0
     fd = rovctl.filtered_derivative(0.1, inputs=["v"])
     with pytest.warns(DeprecationWarning, match="parameter 'tau' is deprecated; use 'fd_tau'"):
-        blk, _ = LoopPlan(fd).resolve_params({"tau": 0.3})
+        blk = LoopPlan(fd).resolve_params({"tau": 0.3}).params
     assert blk[0]["fd_tau"] == 0.3
     with pytest.warns(DeprecationWarning, match="audit\\(runs=...\\) is deprecated"):
         rovctl.audit.audit("sig_half", runs=2, seed=0, t_final=0.5)
