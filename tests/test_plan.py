@@ -141,14 +141,25 @@ def _two_lags(tau1=1.0, tau2=1.0, params=None):
     )
 
 
-def test_python_controls_shared_dict_rule_is_kept():
-    # Without params, python-control's interconnect holds the union of its blocks'
-    # parameters and hands it to every block: f1's own tau = 3 is overridden by f2's 2.
-    # rovctl keeps that rule (the same numbers as input_output_response).
+def test_python_controls_merge_of_defaults_is_kept():
+    # python-control gives each block its own defaults updated with the interconnection's
+    # params (control 0.10.2 fills those with the union of its blocks' params when none
+    # are given, so f1's own tau = 3 becomes f2's 2; 0.10.1 leaves them empty). rovctl
+    # resolves the same way, so its numbers are python-control's whichever rule applies.
     loop = _two_lags(3.0, 2.0)
-    assert loop.params == {"tau": 2.0}
     blk = LoopPlan(loop).resolve_params(None).params
-    assert [p["tau"] for p in blk] == [2.0, 2.0]
+    assert [p["tau"] for p in blk] == [loop.params.get("tau", 3.0), 2.0]
+    ref = ct.input_output_response(
+        loop,
+        rovctl.fixed_grid(0.0, 2.0, 1e-2),
+        1.0,
+        [0.0, 0.0],
+        solve_ivp_method=rovctl.ODE4,
+        solve_ivp_kwargs={"dt": 1e-2},
+    )
+    for fused in (True, False):
+        resp = rovctl.simulate(loop, 2.0, dt=1e-2, inputs=1.0, fused=fused)
+        np.testing.assert_allclose(resp.outputs, ref.outputs, rtol=1e-12)
 
 
 def test_name_sets_every_block_and_block_name_one_block_and_wins():
