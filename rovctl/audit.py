@@ -17,7 +17,6 @@ audited like the thesis's designs.
 from __future__ import annotations
 
 import math
-import os
 import warnings
 from collections.abc import Mapping
 from dataclasses import dataclass, field
@@ -40,7 +39,7 @@ from .designs import (
 )
 from .plan import LoopPlan, loop_plan
 from .progress import progress_bar
-from .records import jsonable
+from .records import Exportable, jsonable
 from .reference_systems import sig_half_system, super_twisting_error_system
 from .reports import format_audit, format_bounds_report, format_bounds_table
 from .validation import TheoremConditionWarning
@@ -61,7 +60,7 @@ __all__ = [
 
 
 @dataclass
-class AuditResult:
+class AuditResult(Exportable):
     """Result of :func:`audit`.
 
     Attributes
@@ -98,27 +97,6 @@ class AuditResult:
     def as_dict(self) -> dict:
         """Return summary and runs as strict-JSON-ready data (non-finite -> None)."""
         return jsonable({"design": self.design, "summary": self.summary, "runs": self.runs})
-
-    def to_json(self, path: str | os.PathLike | None = None) -> str:
-        """Return (and with `path`, write) :meth:`as_dict` as JSON text.
-
-        Parameters
-        ----------
-        path : str or path-like, optional
-            File to write.
-
-        Returns
-        -------
-        str
-            Strict JSON.
-        """
-        import json
-
-        text = json.dumps(self.as_dict())
-        if path is not None:
-            with open(os.fspath(path), "w", encoding="utf-8") as fh:
-                fh.write(text)
-        return text
 
     def format_text(self, max_runs: int = 10) -> str:
         """Return a plain-text report: overall table and the first `max_runs` runs.

@@ -31,6 +31,23 @@ def signal_names(
     return names
 
 
+def _python_control_function(kernel: Kernel, stateless: bool = False):
+    """Wrap a kernel as python-control's ``f(t, x, u, params)``; overflow -> SimulationError."""
+
+    def fn(t, x, u, params):
+        m = backend_for(u if stateless else x)
+        xs = () if stateless else unpack(x, m)
+        try:
+            return kernel(t, xs, unpack(u, m), params, m)
+        except NONFINITE_ERRORS as exc:
+            err = nonfinite_error(exc, t, [] if stateless else x, u)
+            if err is None:
+                raise
+            raise err from None
+
+    return fn
+
+
 def _same(a: Mapping, b: Mapping) -> bool:
     """Equality of two parameter dicts whose values may be callables (no array truth tests)."""
     if a.keys() != b.keys():
@@ -114,40 +131,8 @@ class Block(ct.NonlinearIOSystem):
         # depends[output] = input names that output reads directly (feedthrough).
         self.depends = {y: tuple(inputs) for y in outputs} if depends is None else dict(depends)
 
-        if nstates:
-
-            def updfcn(t, x, u, params):
-                m = backend_for(x)
-                try:
-                    return dynamics(t, unpack(x, m), unpack(u, m), params, m)
-                except NONFINITE_ERRORS as exc:
-                    err = nonfinite_error(exc, t, x, u)
-                    if err is None:
-                        raise
-                    raise err from None
-
-            def outfcn(t, x, u, params):
-                m = backend_for(x)
-                try:
-                    return output(t, unpack(x, m), unpack(u, m), params, m)
-                except NONFINITE_ERRORS as exc:
-                    err = nonfinite_error(exc, t, x, u)
-                    if err is None:
-                        raise
-                    raise err from None
-
-        else:
-            updfcn = None
-
-            def outfcn(t, x, u, params):
-                m = backend_for(u)
-                try:
-                    return output(t, (), unpack(u, m), params, m)
-                except NONFINITE_ERRORS as exc:
-                    err = nonfinite_error(exc, t, [], u)
-                    if err is None:
-                        raise
-                    raise err from None
+        updfcn = _python_control_function(dynamics) if nstates else None
+        outfcn = _python_control_function(output, stateless=not nstates)
 
         super().__init__(
             updfcn,

@@ -279,14 +279,13 @@ def _reaching_adaptive(name, eq_s, p, s0, measured, warn) -> BoundRecord:
     h_star, h_sup = measured["h_star"], measured["h_sup"]
     if h_sup is not None and h_star is not None:
         hs, hst = float(h_sup), float(h_star)
-        cs.check(
-            hs <= hst,
+        cs.compare(
+            "h",
+            hs,
+            "<=",
+            hst,
             f"h <= h* (eq. 3.27 with Lemma 3.3; measured h = sup |d_eff|/|p| = {hs:.4g}, "
             f"h* = {hst:.4g})",
-            name="h",
-            value=hs,
-            relation="<=",
-            limit=hst,
         )
     else:
         cs.assume("d = h|p| with constant h <= h_hat <= h* (eq. 3.27, Lemma 3.3)")
@@ -320,22 +319,20 @@ def _sliding(name, eq_r, p, e0, s0, e_ts, t_s, warn) -> BoundRecord:
     """T_r (3.15, 3.26, 3.45, 3.64) at the errors at the reaching time."""
     a1, a2, a3, a4 = p["alpha1"], p["alpha2"], p["alpha3"], p["alpha4"]
     cr = Checks()
-    cr.check(
-        a1 > 1.0 and a3 > 1.0,
+    cr.compare(
+        "min(alpha1, alpha3)",
+        min(a1, a3),
+        ">",
+        1.0,
         f"alpha_(2i-1) > 1 (alpha1 = {a1:g}, alpha3 = {a3:g})",
-        name="min(alpha1, alpha3)",
-        value=min(a1, a3),
-        relation=">",
-        limit=1.0,
     )
     bad = [a for a in (a2, a4) if not 1.0 < a < 2.0]
-    cr.check(
-        not bad,
+    cr.compare(
+        "alpha_(2i)",
+        bad[0] if bad else a2,
+        "in",
+        (1.0, 2.0),
         f"1 < alpha_(2i) < 2 (alpha2 = {a2:g}, alpha4 = {a4:g})",
-        name="alpha_(2i)",
-        value=bad[0] if bad else a2,
-        relation="in",
-        limit=(1.0, 2.0),
     )
     if e_ts is not None:
         et = _pair("e_ts", e_ts)

@@ -86,17 +86,8 @@ def lemma_3_1_bound(v0: float, rho1: float, rho2: float, *, warn: bool = True) -
     rho1 = V.finite("rho1", rho1)
     rho2 = V.finite("rho2", rho2)
     c = Checks()
-    c.check(
-        rho1 > 0.0, f"rho1 > 0 (rho1 = {rho1:g})", name="rho1", value=rho1, relation=">", limit=0.0
-    )
-    c.check(
-        0.0 < rho2 < 1.0,
-        f"0 < rho2 < 1 (rho2 = {rho2:g})",
-        name="rho2",
-        value=rho2,
-        relation="in",
-        limit=(0.0, 1.0),
-    )
+    c.compare("rho1", rho1, ">", 0.0, f"rho1 > 0 (rho1 = {rho1:g})")
+    c.compare("rho2", rho2, "in", (0.0, 1.0), f"0 < rho2 < 1 (rho2 = {rho2:g})")
     c.assume("V is positive definite and V' <= -rho1 V^rho2 along trajectories")
     val = safe_value(lambda: lemma_3_1_value(v0, rho1, rho2))
     return BoundRecord.build(
@@ -157,20 +148,9 @@ def lemma_4_2_bound(
     v0 = _nonneg("v0", v0)
     rho1, rho2, rho3 = V.finite("rho1", rho1), V.finite("rho2", rho2), V.finite("rho3", rho3)
     c = Checks()
-    c.check(
-        rho1 > 0.0, f"rho1 > 0 (rho1 = {rho1:g})", name="rho1", value=rho1, relation=">", limit=0.0
-    )
-    c.check(
-        rho2 > 0.0, f"rho2 > 0 (rho2 = {rho2:g})", name="rho2", value=rho2, relation=">", limit=0.0
-    )
-    c.check(
-        0.0 < rho3 < 1.0,
-        f"0 < rho3 < 1 (rho3 = {rho3:g})",
-        name="rho3",
-        value=rho3,
-        relation="in",
-        limit=(0.0, 1.0),
-    )
+    c.compare("rho1", rho1, ">", 0.0, f"rho1 > 0 (rho1 = {rho1:g})")
+    c.compare("rho2", rho2, ">", 0.0, f"rho2 > 0 (rho2 = {rho2:g})")
+    c.compare("rho3", rho3, "in", (0.0, 1.0), f"0 < rho3 < 1 (rho3 = {rho3:g})")
     c.assume("V is positive definite and V' <= -rho2 V^rho3 - rho1 V along trajectories")
     val = safe_value(lambda: lemma_4_2_value(v0, rho1, rho2, rho3))
     return BoundRecord.build(
@@ -225,15 +205,9 @@ def lemma_4_3_bound(
     """
     rho1, rho2, rho3 = V.finite("rho1", rho1), V.finite("rho2", rho2), V.finite("rho3", rho3)
     c = Checks()
-    c.check(
-        rho1 > 0.0, f"rho1 > 0 (rho1 = {rho1:g})", name="rho1", value=rho1, relation=">", limit=0.0
-    )
-    c.check(
-        rho2 > 0.0, f"rho2 > 0 (rho2 = {rho2:g})", name="rho2", value=rho2, relation=">", limit=0.0
-    )
-    c.check(
-        rho3 > 1.0, f"rho3 > 1 (rho3 = {rho3:g})", name="rho3", value=rho3, relation=">", limit=1.0
-    )
+    c.compare("rho1", rho1, ">", 0.0, f"rho1 > 0 (rho1 = {rho1:g})")
+    c.compare("rho2", rho2, ">", 0.0, f"rho2 > 0 (rho2 = {rho2:g})")
+    c.compare("rho3", rho3, ">", 1.0, f"rho3 > 1 (rho3 = {rho3:g})")
     c.assume("V' <= -rho1 V^(1 - 1/(2 rho3)) - rho2 V^(1 + 1/(2 rho3)) along trajectories")
     inputs: dict = {"rho1": rho1, "rho2": rho2, "rho3": rho3}
     if rho3 != 0:

@@ -162,38 +162,22 @@ def observer_theorem_bounds(
 def _bound_4_1(eta0, eta2, eta3, alpha, beta, v0, cpow, ineq, base, warn) -> BoundRecord:
     """Return the 2nd bound of 4.10: Lemma 4.1 with rho1 = eta2, rho2 = alpha."""
     c1 = Checks()
-    c1.check(
-        eta2 > 0.0,
-        f"rho1 = eta2 > 0 (eta2 = {eta2:g})",
-        name="eta2",
-        value=eta2,
-        relation=">",
-        limit=0.0,
-    )
-    c1.check(
-        0.0 < alpha < 1.0,
-        f"rho2 = alpha in (0, 1) (alpha = {alpha:g})",
-        name="alpha",
-        value=alpha,
-        relation="in",
-        limit=(0.0, 1.0),
-    )
-    c1.check(
-        eta0 >= 0.0,
+    c1.compare("eta2", eta2, ">", 0.0, f"rho1 = eta2 > 0 (eta2 = {eta2:g})")
+    c1.compare("alpha", alpha, "in", (0.0, 1.0), f"rho2 = alpha in (0, 1) (alpha = {alpha:g})")
+    c1.compare(
+        "eta0",
+        eta0,
+        ">=",
+        0.0,
         f"eta0 >= 0, so the dropped term -eta0 V is <= 0 (eta0 = {eta0:g})",
-        name="eta0",
-        value=eta0,
-        relation=">=",
-        limit=0.0,
     )
-    c1.check(
-        eta3 >= 0.0,
+    c1.compare(
+        "eta3",
+        eta3,
+        ">=",
+        0.0,
         f"eta3 >= 0, so the dropped term -eta3 n^-beta 2^(1-beta) V^beta is <= 0 "
         f"(eta3 = {eta3:g})",
-        name="eta3",
-        value=eta3,
-        relation=">=",
-        limit=0.0,
     )
     c1.assume(ineq)
     c1.note(
@@ -216,38 +200,16 @@ def _bound_4_1(eta0, eta2, eta3, alpha, beta, v0, cpow, ineq, base, warn) -> Bou
 def _bound_4_2(eta0, eta2, eta3, alpha, beta, v0, cpow, ineq, base, warn) -> BoundRecord:
     """Return the 3rd bound of 4.10: Lemma 4.2 with rho1 = eta0, rho2 = eta2, rho3 = alpha."""
     c2 = Checks()
-    c2.check(
-        eta0 > 0.0,
-        f"rho1 = eta0 > 0 (eta0 = {eta0:g})",
-        name="eta0",
-        value=eta0,
-        relation=">",
-        limit=0.0,
-    )
-    c2.check(
-        eta2 > 0.0,
-        f"rho2 = eta2 > 0 (eta2 = {eta2:g})",
-        name="eta2",
-        value=eta2,
-        relation=">",
-        limit=0.0,
-    )
-    c2.check(
-        0.0 < alpha < 1.0,
-        f"rho3 = alpha in (0, 1) (alpha = {alpha:g})",
-        name="alpha",
-        value=alpha,
-        relation="in",
-        limit=(0.0, 1.0),
-    )
-    c2.check(
-        eta3 >= 0.0,
+    c2.compare("eta0", eta0, ">", 0.0, f"rho1 = eta0 > 0 (eta0 = {eta0:g})")
+    c2.compare("eta2", eta2, ">", 0.0, f"rho2 = eta2 > 0 (eta2 = {eta2:g})")
+    c2.compare("alpha", alpha, "in", (0.0, 1.0), f"rho3 = alpha in (0, 1) (alpha = {alpha:g})")
+    c2.compare(
+        "eta3",
+        eta3,
+        ">=",
+        0.0,
         f"eta3 >= 0, so the dropped term -eta3 n^-beta 2^(1-beta) V^beta is <= 0 "
         f"(eta3 = {eta3:g})",
-        name="eta3",
-        value=eta3,
-        relation=">=",
-        limit=0.0,
     )
     c2.assume(ineq)
     c2.note(
@@ -276,30 +238,15 @@ def _bound_4_2(eta0, eta2, eta3, alpha, beta, v0, cpow, ineq, base, warn) -> Bou
 def _bound_4_3(eta0, eta2, eta3, alpha, beta, v0, cpow, ineq, base, warn) -> BoundRecord:
     """Return the 1st bound of 4.10: Lemma 4.3, which needs alpha + beta = 2."""
     c3 = Checks()
-    c3.check(
-        eta2 > 0.0,
-        f"rho1 = eta2 > 0 (eta2 = {eta2:g})",
-        name="eta2",
-        value=eta2,
-        relation=">",
-        limit=0.0,
-    )
-    c3.check(
-        eta3 > 0.0,
-        f"rho2 = eta3 n^-beta 2^(1-beta) > 0 (eta3 = {eta3:g})",
-        name="eta3",
-        value=eta3,
-        relation=">",
-        limit=0.0,
-    )
-    c3.check(
-        abs(alpha + beta - 2.0) <= 1e-12,
+    c3.compare("eta2", eta2, ">", 0.0, f"rho1 = eta2 > 0 (eta2 = {eta2:g})")
+    c3.compare("eta3", eta3, ">", 0.0, f"rho2 = eta3 n^-beta 2^(1-beta) > 0 (eta3 = {eta3:g})")
+    c3.compare(
+        "alpha + beta",
+        alpha + beta,
+        "==",
+        2.0,
         "alpha + beta = 2, as alpha = rho4 = 1 - 1/(2 rho3) and beta = rho5 = "
         f"1 + 1/(2 rho3) require (alpha + beta = {alpha + beta:g})",
-        name="alpha + beta",
-        value=alpha + beta,
-        relation="==",
-        limit=2.0,
     )
     rho3_a = safe_value(lambda: 1.0 / (2.0 * (1.0 - alpha)))
     rho3_b = safe_value(lambda: 1.0 / (2.0 * (beta - 1.0)))
@@ -313,13 +260,12 @@ def _bound_4_3(eta0, eta2, eta3, alpha, beta, v0, cpow, ineq, base, warn) -> Bou
         relation=">",
         limit=1.0,
     )
-    c3.check(
-        eta0 >= 0.0,
+    c3.compare(
+        "eta0",
+        eta0,
+        ">=",
+        0.0,
         f"eta0 >= 0, so the dropped term -eta0 V is <= 0 (eta0 = {eta0:g})",
-        name="eta0",
-        value=eta0,
-        relation=">=",
-        limit=0.0,
     )
     c3.assume(ineq)
     c3.note(
@@ -354,31 +300,11 @@ def _bound_4_3(eta0, eta2, eta3, alpha, beta, v0, cpow, ineq, base, warn) -> Bou
 def _substitute(eta0, eta2, eta3, alpha, beta, v0, cpow, ineq, base, warn) -> BoundRecord:
     """Return a fixed-time bound from 4.28 valid for any 0 < alpha < 1 < beta."""
     cs = Checks()
-    cs.check(
-        eta2 > 0.0, f"eta2 > 0 (eta2 = {eta2:g})", name="eta2", value=eta2, relation=">", limit=0.0
-    )
-    cs.check(
-        eta3 > 0.0, f"eta3 > 0 (eta3 = {eta3:g})", name="eta3", value=eta3, relation=">", limit=0.0
-    )
-    cs.check(
-        0.0 < alpha < 1.0,
-        f"0 < alpha < 1 (alpha = {alpha:g})",
-        name="alpha",
-        value=alpha,
-        relation="in",
-        limit=(0.0, 1.0),
-    )
-    cs.check(
-        beta > 1.0, f"beta > 1 (beta = {beta:g})", name="beta", value=beta, relation=">", limit=1.0
-    )
-    cs.check(
-        eta0 >= 0.0,
-        f"eta0 >= 0 (eta0 = {eta0:g})",
-        name="eta0",
-        value=eta0,
-        relation=">=",
-        limit=0.0,
-    )
+    cs.compare("eta2", eta2, ">", 0.0, f"eta2 > 0 (eta2 = {eta2:g})")
+    cs.compare("eta3", eta3, ">", 0.0, f"eta3 > 0 (eta3 = {eta3:g})")
+    cs.compare("alpha", alpha, "in", (0.0, 1.0), f"0 < alpha < 1 (alpha = {alpha:g})")
+    cs.compare("beta", beta, ">", 1.0, f"beta > 1 (beta = {beta:g})")
+    cs.compare("eta0", eta0, ">=", 0.0, f"eta0 >= 0 (eta0 = {eta0:g})")
     cs.assume(ineq)
 
     def _sub():
@@ -495,15 +421,10 @@ def super_twisting_bound(
     k1, k2 = V.finite("k1", k1), V.finite("k2", k2)
     f = _nonneg("f_plus", f_plus)
     c = Checks()
-    c.check(k1 > 0.0, f"k1 > 0 (k1 = {k1:g})", name="k1", value=k1, relation=">", limit=0.0)
+    c.compare("k1", k1, ">", 0.0, f"k1 > 0 (k1 = {k1:g})")
     k2min = f + 2.0 * f * f / (k1 * k1) if k1 != 0 else math.inf
-    c.check(
-        k2 > k2min,
-        f"k2 > f_plus (1 + 2 f_plus / k1^2) (k2 = {k2:g}, needs > {k2min:g})",
-        name="k2",
-        value=k2,
-        relation=">",
-        limit=k2min,
+    c.compare(
+        "k2", k2, ">", k2min, f"k2 > f_plus (1 + 2 f_plus / k1^2) (k2 = {k2:g}, needs > {k2min:g})"
     )
     inputs: dict = {"e10": e10, "e20": e20, "k1": k1, "k2": k2, "f_plus": f}
     val = None
@@ -511,13 +432,8 @@ def super_twisting_bound(
         p, qp, qm = _sta_matrices(k1, k2, f)
         lp = np.linalg.eigvalsh(p)
         q = float(min(np.linalg.eigvalsh(qp)[0], np.linalg.eigvalsh(qm)[0]))
-        c.check(
-            q > 0.0,
-            f"Q(+f_plus) > 0 and Q(-f_plus) > 0 (min eigenvalue q = {q:.6g})",
-            name="q",
-            value=q,
-            relation=">",
-            limit=0.0,
+        c.compare(
+            "q", q, ">", 0.0, f"Q(+f_plus) > 0 and Q(-f_plus) > 0 (min eigenvalue q = {q:.6g})"
         )
         zeta = np.array([math.sqrt(abs(e10)) * math.copysign(1.0, e10) * (e10 != 0), e20])
         v0 = float(zeta @ p @ zeta)

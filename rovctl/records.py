@@ -19,7 +19,7 @@ from typing import ClassVar
 
 import numpy as np
 
-__all__ = ["AliasDict", "MetricTable", "RunTable", "jsonable"]
+__all__ = ["AliasDict", "Exportable", "MetricTable", "RunTable", "jsonable"]
 
 
 def jsonable(value):
@@ -114,7 +114,30 @@ class MetricTable(AliasDict):
     ALIASES: ClassVar[dict[str, str]] = {"switches_per_second": "reversals_per_second"}
 
 
-class RunTable:
+class Exportable:
+    """Exports of a result: :meth:`as_dict` (strict-JSON data) and :meth:`to_json`."""
+
+    def as_dict(self) -> dict:  # pragma: no cover - every subclass defines it
+        """Return the result as strict-JSON data."""
+        raise NotImplementedError
+
+    def to_json(self, path: str | os.PathLike | None = None) -> str:
+        """Return (and with `path`, write) :meth:`as_dict` as JSON text.
+
+        Parameters
+        ----------
+        path : str or path-like, optional
+            File to write.
+
+        Returns
+        -------
+        str
+            Strict JSON (no NaN or Infinity tokens).
+        """
+        return _write(json.dumps(self.as_dict()), path)
+
+
+class RunTable(Exportable):
     """Per-run table of a result of many runs.
 
     Subclasses hold ``metrics`` (dict of arrays of shape (n_runs,)), ``finite`` and
@@ -191,21 +214,6 @@ class RunTable:
             JSON-ready data.
         """
         return jsonable({**self._meta(), "n_runs": self.n_runs, "runs": self.table("records")})
-
-    def to_json(self, path: str | os.PathLike | None = None) -> str:
-        """Return (and with `path`, write) :meth:`as_dict` as JSON text.
-
-        Parameters
-        ----------
-        path : str or path-like, optional
-            File to write.
-
-        Returns
-        -------
-        str
-            Strict JSON (no NaN or Infinity tokens).
-        """
-        return _write(json.dumps(self.as_dict()), path)
 
     def to_csv(self, path: str | os.PathLike | None = None) -> str:
         """Return (and with `path`, write) the table as CSV, one row per run.
