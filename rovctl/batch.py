@@ -69,8 +69,9 @@ class BatchResult(RunTable):
         at ``t_final``) and ``settle_<signal>`` (:func:`rovctl.settling_time`, ``inf`` when not
         settled). NaN for runs that went non-finite.
     finite : numpy.ndarray of bool, shape (n_runs,)
-        ``False`` for a run whose state, state derivative or a recorded signal became
-        non-finite; such a run is frozen at that step and excluded from its metrics.
+        ``False`` for a run whose state, state derivative, a kept signal or an integrand of
+        its metrics (e.g. ``e1**2``) became non-finite; such a run is frozen at that step
+        and excluded from its metrics.
     nonfinite_time : numpy.ndarray, shape (n_runs,)
         Time of the first non-finite value, s; NaN for finite runs.
     meta : dict
