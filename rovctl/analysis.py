@@ -315,23 +315,20 @@ def analyze_thesis_observer(design, c: Chunk) -> list[RunAnalysis]:
             warn=False,
         )
         b["lemma_4_3_substitute"] = b["lemma_4_3"].extra["substitute"]
+        assumptions = (
+            ("Assumption 2", "max |v|", float(vmax[i]), "kappa", kappa),
+            ("Assumption 3", "max |d|", float(dmax[i]), "gamma", gamma),
+        )
         for k in b:
-            if vmax[i] > kappa:
-                b[k] = b[k].with_failure(
-                    f"Assumption 2: max |v| = {vmax[i]:.4g} <= kappa = {kappa:g}",
-                    name="max |v|",
-                    value=float(vmax[i]),
-                    relation="<=",
-                    limit=kappa,
-                )
-            if dmax[i] > gamma:
-                b[k] = b[k].with_failure(
-                    f"Assumption 3: max |d| = {dmax[i]:.4g} <= gamma = {gamma:g}",
-                    name="max |d|",
-                    value=float(dmax[i]),
-                    relation="<=",
-                    limit=gamma,
-                )
+            for label, what, value, lim_name, limit in assumptions:
+                if value > limit:
+                    b[k] = b[k].with_failure(
+                        f"{label}: {what} = {value:.4g} <= {lim_name} = {limit:g}",
+                        name=what,
+                        value=value,
+                        relation="<=",
+                        limit=limit,
+                    )
         inputs = {"ex0": float(ex[i, 0]), "ev0": float(ev[i, 0])}
         inputs |= {"max_abs_v": float(vmax[i]), "max_abs_d": float(dmax[i])}
         extra = {

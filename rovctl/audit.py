@@ -42,6 +42,7 @@ from .progress import progress_bar
 from .records import Exportable, jsonable
 from .reference_systems import sig_half_system, super_twisting_error_system
 from .reports import format_audit, format_bounds_report, format_bounds_table
+from .settings import check_horizon
 from .validation import TheoremConditionWarning
 
 __all__ = [
@@ -171,86 +172,59 @@ def _check_tol(spec: AuditDesign, tol) -> dict[str, float]:
             out[k] = v
     else:
         out = dict.fromkeys(spec.tol, tol)
-    for k, v in out.items():
-        f = V.number(f"tol[{k!r}]", v)
-        if not (math.isfinite(f) and f > 0):
-            raise ValueError(f"tol must be a finite number > 0, got {v!r} for {k!r}")
-        out[k] = f
-    return out
+    return {k: V.positive(f"tol[{k!r}]", v) for k, v in out.items()}
 
 
 def _design(design, ranges) -> AuditDesign:
-    if isinstance(design, ct.NonlinearIOSystem):
-        return loop_design(design, ranges)
-    return audit_design(design)
-
-
-def _renamed(new_value, old_value, new: str, old: str):
-    if old_value is None:
-        return new_value
-    if new_value is not None:
-        raise TypeError(f"audit: give {new} only ({old} is its deprecated alias)")
-    warnings.warn(f"audit({old}=...) is deprecated; use {new}=", DeprecationWarning, stacklevel=3)
-    return old_value
+    if not isinstance(design, ct.NonlinearIOSystem):
+        return audit_design(design)
+    spec = loop_design(design, ranges)
+    if not spec.ranges:
+        raise ValueError(
+            f"ranges: give the draws for loop {design.name!r} (state labels "
+            f"{list(design.state_labels)} or parameters), e.g. {{'plant_theta': (-1, 1)}}"
+        )
+    return spec
 
 
 # --- the runs --------------------------------------------------------------------------
 
 
-def _signals(spec: AuditDesign) -> dict[str, str]:
-    """Role -> signal name of everything the analysis reads."""
-    return dict(spec.signals)
+def _block_params(plan: LoopPlan, blk_params: list[dict], per_run, spec: AuditDesign):
+    """Parameters of the analysed block and of the plant (``{}`` without one).
 
+    Returns ``((own, own_keys), (plant, plant_keys))``: the parameter dicts and the
+    names among them that are per-run arrays.
+    """
 
-def _settling(spec: AuditDesign, tol: dict) -> dict[str, float]:
-    """Settling bands measured on the full grid by the batch, by signal name."""
-    sig = spec.signals
-    if spec.kind == "controller":
-        return {sig["e1"]: tol["e1"], sig["e2"]: tol["e2"], sig["s"]: tol["s"]}
-    if spec.kind == "sig_half":
-        return {sig["x"]: tol["x"]}
-    if spec.kind == "sta":
-        return {sig["e1"]: tol["e1"], sig["e2"]: tol["e2"]}
-    return {}
+    def part(name):
+        if name not in plan.names:
+            return {}, set()
+        i = plan.names.index(name)
+        return blk_params[i], {k for j, k in per_run if j == i}
 
-
-def _block_params(plan: LoopPlan, blk_params: list[dict], spec: AuditDesign):
-    """Per-run parameters of the analysed block (and the plant, for the observers)."""
-    if spec.kind == "controller":
-        name = spec.signals["e1"].split(".", 1)[0]
-    elif spec.kind in ("thesis_observer", "st_observer"):
-        name = spec.signals["observer"]
-    else:
-        return blk_params[0], {}
-    own = blk_params[plan.names.index(name)]
-    plant = {}
-    if "plant" in spec.signals and spec.signals["plant"] in plan.names:
-        plant = blk_params[plan.names.index(spec.signals["plant"])]
-    return own, plant
+    return part(spec.block or plan.names[0]), part(spec.plant)
 
 
 def _simulate_chunk(loop, spec, tf, step, decimate, x0, pdraw, tol):
-    sig = _signals(spec)
-    names = list(dict.fromkeys(sig[r] for r in sig if r not in ("observer", "plant")))
+    sig = spec.signals
     res = run_batch(
         loop,
         tf,
         x0=x0 or None,
         params=pdraw or None,
         dt=step,
-        outputs=names,
+        outputs=list(dict.fromkeys(sig.values())),
         decimate=decimate,
         errors=(),
         control=None,
-        settling=_settling(spec, tol),
+        settling={sig[r]: tol[r] for r in spec.settle},
         progress=False,
         validate=False,
         where="audit",
     )
-    Y = {r: res.signal(sig[r]) for r in sig if r not in ("observer", "plant")}
-    settle = {
-        r: res.metrics[f"settle_{sig[r]}"] for r in sig if f"settle_{sig.get(r)}" in res.metrics
-    }
+    Y = {r: res.signal(name) for r, name in sig.items()}
+    settle = {r: res.metrics[f"settle_{sig[r]}"] for r in spec.settle}
     return res, Y, settle
 
 
@@ -419,8 +393,10 @@ def audit(
     >>> res.summary["bounds"]["lemma_3_1"]["holds_share"]
     1.0
     """
-    n_runs = _renamed(n_runs, runs, "n_runs", "runs")
-    chunk_size = _renamed(chunk_size if chunk is None else None, chunk, "chunk_size", "chunk")
+    n_runs = V.renamed("audit", "n_runs", n_runs, "runs", runs)
+    chunk_size = V.renamed(
+        "audit", "chunk_size", chunk_size if chunk is None else None, "chunk", chunk
+    )
     spec = _design(design, ranges)
     if n_runs is None or seed is None:
         raise TypeError("audit needs n_runs and seed")
@@ -430,12 +406,9 @@ def audit(
     chunk_size = V.integer("chunk_size", chunk_size, minimum=1)
     rng_used = _check_ranges(spec.ranges if ranges is None else ranges)
     tol_used = _check_tol(spec, tol)
-    tf = spec.t_final if t_final is None else V.finite("t_final", t_final)
-    step = spec.dt if dt is None else V.finite("dt", dt)
-    if not tf > 0:
-        raise ValueError(f"t_final must be a finite number > 0, got {t_final!r}")
-    if not 0 < step <= tf:
-        raise ValueError(f"dt must lie in (0, t_final], got {dt!r}")
+    tf, step = check_horizon(
+        spec.t_final if t_final is None else t_final, spec.dt if dt is None else dt
+    )
     if round(tf / step) // decimate < 2:
         raise ValueError(
             f"decimate = {decimate} keeps fewer than 3 samples of t_final = {tf:g} s at dt = "
@@ -519,8 +492,7 @@ def _audit_runs(
             res, Y, settle = _simulate_chunk(loop, spec, tf, step, decimate, cx0, cpar, tol)
             time = res.time
             blk, _, per_run = plan.resolve_params(cpar or None, batch=True, validate=False)
-            own, plant = _block_params(plan, blk, spec)
-            own_keys, plant_keys = _block_keys(plan, per_run, spec)
+            (own, own_keys), (plant, plant_keys) = _block_params(plan, blk, per_run, spec)
             alive = np.flatnonzero(res.finite)
             if alive.size == res.n_runs:  # every run finite: no copies
                 chunk = Chunk(time, Y, settle, own, plant, tol)
@@ -561,22 +533,6 @@ def _audit_runs(
 
 def _take(p: dict, idx: np.ndarray, keys) -> dict:
     return {k: (v[idx] if k in keys else v) for k, v in p.items()}
-
-
-def _block_keys(plan: LoopPlan, per_run, spec: AuditDesign):
-    """Return the per-run parameter names of the analysed block and of the plant."""
-
-    def keys(name):
-        if name not in plan.names:
-            return set()
-        i = plan.names.index(name)
-        return {k for j, k in per_run if j == i}
-
-    if spec.kind == "controller":
-        return keys(spec.signals["e1"].split(".", 1)[0]), set()
-    if spec.kind in ("thesis_observer", "st_observer"):
-        return keys(spec.signals["observer"]), keys(spec.signals["plant"])
-    return keys(plan.names[0]), set()
 
 
 # --- one run -------------------------------------------------------------------------------
@@ -646,7 +602,7 @@ def bounds_report(
     from .thesis import THESIS_X0
 
     if isinstance(design, ct.NonlinearIOSystem):
-        spec = loop_design(design, {"_": (0.0, 0.0)})
+        spec = loop_design(design)
         loop = design
     else:
         spec = audit_design(design)
@@ -656,9 +612,7 @@ def bounds_report(
                 f"with a rovctl controller, got {design!r}"
             )
         loop = spec.build()
-    tol = V.number("tol", tol)
-    if not (math.isfinite(tol) and tol > 0):
-        raise ValueError(f"tol must be a finite number > 0, got {tol!r}")
+    tol = V.positive("tol", tol)
     params = dict(params or {})
     xx = None
     if response is None:
@@ -683,8 +637,8 @@ def bounds_report(
     from .metrics import settling_time
 
     settle = {r: np.array([settling_time(t, Y[r][0], tol)]) for r in ("e1", "e2", "s")}
-    blk = plan.resolve_params(params or None, validate=False).params
-    own, _ = _block_params(plan, blk, spec)
+    blk = plan.resolve_params(params or None, validate=False)
+    (own, _), _ = _block_params(plan, blk.params, blk.per_run, spec)
     chunk = Chunk(t, Y, settle, own, {}, dict.fromkeys(spec.tol, tol))
     ana = ANALYZERS["controller"](spec, chunk)[0]
     b = ana.bounds

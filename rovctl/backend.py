@@ -80,21 +80,21 @@ class MemoArray:
 
     def sin(self, x):
         """Return ``np.sin(x)``, computed once per signal object."""
-        hit = self._sin.get(id(x))
-        if hit is not None and hit[0] is x:
-            return hit[1]
-        r = np.sin(x)
-        self._sin[id(x)] = (x, r)
-        return r
+        return _memo(self._sin, np.sin, x)
 
     def cos(self, x):
         """Return ``np.cos(x)``, computed once per signal object."""
-        hit = self._cos.get(id(x))
-        if hit is not None and hit[0] is x:
-            return hit[1]
-        r = np.cos(x)
-        self._cos[id(x)] = (x, r)
-        return r
+        return _memo(self._cos, np.cos, x)
+
+
+def _memo(table: dict, fn, x):
+    """Return ``fn(x)`` from ``table`` (keyed by the identity of ``x``) or compute it."""
+    hit = table.get(id(x))
+    if hit is not None and hit[0] is x:
+        return hit[1]
+    r = fn(x)
+    table[id(x)] = (x, r)
+    return r
 
 
 def sgn(x):

@@ -125,6 +125,7 @@ class Settings:
     errors: tuple[str, ...]
     control: str | None
     settling: dict[str, float]
+    grid: FixedGrid
 
 
 def _names(plan: LoopPlan, names, what: str) -> list[str]:
@@ -213,7 +214,7 @@ def check_settings(
     else:
         check_memory(8.0 * per_run * n_runs, f"the arrays of {n_runs} runs", t_final=tf, dt=step)
     name = solver if isinstance(solver, str) else getattr(solver, "__name__", str(solver))
-    return Settings(tf, step, str(name), tableau, keep, decimate, errors, control, checked)
+    return Settings(tf, step, str(name), tableau, keep, decimate, errors, control, checked, grid)
 
 
 def _batch_size(n_runs, lengths: dict[str, int]) -> int:
@@ -345,7 +346,7 @@ def run_batch(
         n,
     )
     X0 = plan.stack_states(parsed, n)
-    grid = FixedGrid(0.0, st.t_final, st.dt)
+    grid = st.grid
     needs_array = st.keep is not None or _on_grid(inputs)
     T = grid.array() if needs_array else None
     ext = ExternalInputs(plan.input_labels, inputs, T)

@@ -9,7 +9,7 @@ import control as ct
 import numpy as np
 
 from .backend import backend_for, unpack
-from .validation import NONFINITE_ERRORS, nonfinite_error, user_stacklevel
+from .validation import guard_nonfinite, same_param, user_stacklevel
 
 Kernel = Callable[..., list]
 
@@ -36,34 +36,14 @@ def _python_control_function(kernel: Kernel, stateless: bool = False):
 
     def fn(t, x, u, params):
         m = backend_for(u if stateless else x)
-        xs = () if stateless else unpack(x, m)
-        try:
-            return kernel(t, xs, unpack(u, m), params, m)
-        except NONFINITE_ERRORS as exc:
-            err = nonfinite_error(exc, t, [] if stateless else x, u)
-            if err is None:
-                raise
-            raise err from None
+        return kernel(t, () if stateless else unpack(x, m), unpack(u, m), params, m)
 
-    return fn
+    return guard_nonfinite(fn)
 
 
 def _same(a: Mapping, b: Mapping) -> bool:
     """Equality of two parameter dicts whose values may be callables (no array truth tests)."""
-    if a.keys() != b.keys():
-        return False
-    for k, v in a.items():
-        w = b[k]
-        if v is w:
-            continue
-        if callable(v) or callable(w):
-            return False
-        try:
-            if not bool(v == w):
-                return False
-        except (TypeError, ValueError):
-            return False
-    return True
+    return a.keys() == b.keys() and all(same_param(v, b[k]) for k, v in a.items())
 
 
 class Block(ct.NonlinearIOSystem):

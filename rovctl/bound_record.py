@@ -35,6 +35,7 @@ from typing import ClassVar
 
 import numpy as np
 
+from .records import jsonable
 from .validation import TheoremConditionWarning
 
 __all__ = ["STATUSES", "BoundRecord", "Checks", "Condition", "safe_value"]
@@ -73,29 +74,16 @@ class Condition:
 
     def as_dict(self) -> dict:
         """Return the condition as strict-JSON data."""
-        lim = self.limit
-        if isinstance(lim, tuple):
-            lim = [_num(v) for v in lim]
-        else:
-            lim = _num(lim)
-        return {
-            "status": self.status,
-            "text": self.text,
-            "name": self.name,
-            "value": _num(self.value),
-            "relation": self.relation,
-            "limit": lim,
-        }
-
-
-def _num(v):
-    if v is None or isinstance(v, str):
-        return v
-    try:
-        f = float(v)
-    except (TypeError, ValueError):
-        return str(v)
-    return f if math.isfinite(f) else None
+        return jsonable(
+            {
+                "status": self.status,
+                "text": self.text,
+                "name": self.name,
+                "value": self.value,
+                "relation": self.relation,
+                "limit": self.limit,
+            }
+        )
 
 
 class Checks:
@@ -116,7 +104,7 @@ class Checks:
     ) -> bool:
         """Record a checked hypothesis; return whether it holds."""
         self.items.append(
-            Condition("pass" if ok else "fail", text, name, _num(value), relation, limit)
+            Condition("pass" if ok else "fail", text, name, jsonable(value), relation, limit)
         )
         return bool(ok)
 
@@ -284,11 +272,11 @@ class BoundRecord(Mapping):
             "name": self.name,
             "equation": self.equation,
             "formula": self.formula,
-            "value": _num(self.value),
+            "value": jsonable(self.value),
             "applicable": self.applicable,
             "conditions": [c.as_dict() for c in self.conditions],
-            "inputs": {k: _num(v) for k, v in self.inputs.items()},
-            "evaluates_to": _num(self.evaluates_to),
+            "inputs": jsonable(self.inputs),
+            "evaluates_to": jsonable(self.evaluates_to),
             "note": self.note,
         }
         for k, v in self.extra.items():

@@ -41,10 +41,6 @@ __all__ = [
 ]
 
 
-def _nonneg(name: str, value) -> float:
-    return V.positive(name, value, strict=False)
-
-
 # --- the controller theorems (3.13/3.15, 3.24/3.26, 3.43/3.45, 3.62/3.64) ----------------
 
 _THEOREM_EQS = {
@@ -239,7 +235,7 @@ def _reaching_fixed(name, eq_s, p, s0, integral, sup, warn) -> BoundRecord:
     if sup is None:
         cs.assume(text + f", {eta_name} = {eta:g}")
     else:
-        sup = _nonneg("d_sup" if integral else "d_dot_sup", sup)
+        sup = V.nonnegative("d_sup" if integral else "d_dot_sup", sup)
         cs.check(
             sup <= eta,
             text + f" (measured sup = {sup:.4g}, {eta_name} = {eta:g})",
@@ -359,7 +355,7 @@ def _sliding(name, eq_r, p, e0, s0, e_ts, t_s, warn) -> BoundRecord:
         )
         inputs |= {"e1_ts": et[0], "e2_ts": et[1]}
     if t_s is not None:
-        inputs["t_s"] = _nonneg("t_s", t_s)
+        inputs["t_s"] = V.nonnegative("t_s", t_s)
     return BoundRecord.build(
         name,
         f"eq. {eq_r}",

@@ -19,8 +19,6 @@ simulation, batch evaluation, tests) calls these same functions.
 
 from __future__ import annotations
 
-import inspect
-import warnings
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
@@ -185,13 +183,6 @@ def _validator(design: ControllerDesign) -> Callable:
     return validate
 
 
-def _called_by_factory() -> bool:
-    # controller() called from ntsmc1() ... antsmc2(): warn at their caller.
-    frame = inspect.currentframe()
-    caller = frame.f_back.f_back if frame and frame.f_back else None
-    return caller is not None and caller.f_code.co_name in CONTROLLERS
-
-
 def controller(
     design: str,
     *,
@@ -288,15 +279,9 @@ def controller(
     default_alpha = 0.6 if integral else 10.0
     own, other = ("eta1", "eta2") if integral else ("eta2", "eta1")
     given = {"eta1": eta1, "eta2": eta2}
-    if eta is not None:
-        warnings.warn(
-            f"controller(eta=...) is deprecated; use {own}= (the switching gain of {d.name})",
-            DeprecationWarning,
-            stacklevel=3 if _called_by_factory() else 2,
-        )
-        if given[own] is not None:
-            raise TypeError(f"give the switching gain once, as {own} (eta is its alias)")
-        given[own] = eta
+    given[own] = V.renamed(
+        "controller", own, given[own], "eta", eta, why=f" (the switching gain of {d.name})"
+    )
     if d.adaptive and (eta1 is not None or eta2 is not None or eta is not None):
         raise ValueError(f"{d.name} has no switching gain eta1/eta2 (its gain adapts: r, h_hat0)")
     if not d.adaptive and given[other] is not None:

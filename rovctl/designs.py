@@ -98,6 +98,12 @@ class AuditDesign:
         The bounds the analysis reports.
     signals : dict of str to str
         Role -> signal name in the loop (``'block.signal'`` or a loop output).
+    settle : tuple of str
+        Roles whose settling time the batch measures on the full grid (band ``tol[role]``).
+    block : str or None
+        Name of the block whose parameters the analysis reads (None: the loop's first).
+    plant : str or None
+        Name of the plant block, whose parameters the observer analyses also read.
     controller : ControllerDesign or None
         The controller design, for controller kinds.
     """
@@ -111,6 +117,9 @@ class AuditDesign:
     tol: dict
     bound_keys: tuple
     signals: dict = field(default_factory=dict)
+    settle: tuple = ()
+    block: str | None = None
+    plant: str | None = None
     controller: ControllerDesign | None = None
 
 
@@ -161,60 +170,54 @@ def controller_part(loop: ct.NonlinearIOSystem) -> tuple[str, ControllerDesign]:
     return found[0]
 
 
-def loop_design(loop: ct.NonlinearIOSystem, ranges: Mapping | None) -> AuditDesign:
+def _controller_design(name: str, build: Callable, ranges: dict) -> AuditDesign:
+    """Return the controller audit of the loop ``build()``: horizon 20 s, step 1e-3 s."""
+    loop = build()
+    block, design = controller_part(loop)
+    return AuditDesign(
+        name=name,
+        kind="controller",
+        build=build,
+        ranges=ranges,
+        t_final=20.0,
+        dt=1e-3,
+        tol={"e1": CONTROLLER_TOL, "e2": CONTROLLER_TOL, "s": CONTROLLER_TOL},
+        bound_keys=("T_s", "T_r", "T"),
+        signals=_controller_signals(block, design, loop),
+        settle=("e1", "e2", "s"),
+        block=block,
+        controller=design,
+    )
+
+
+def loop_design(loop: ct.NonlinearIOSystem, ranges: Mapping | None = None) -> AuditDesign:
     """Return the :class:`AuditDesign` of a user's loop holding a rovctl controller.
 
     Parameters
     ----------
     loop : control.NonlinearIOSystem
         The loop.
-    ranges : mapping or None
-        Its draws (required: rovctl cannot guess the user's state names).
+    ranges : mapping, optional
+        Its draws (rovctl cannot guess the user's state names, so there are no
+        defaults; :func:`rovctl.audit.audit` requires them).
 
     Returns
     -------
     AuditDesign
         Kind ``'controller'``, horizon 20 s, step 1e-3 s, band :data:`CONTROLLER_TOL`.
+
+    Raises
+    ------
+    ValueError
+        When the loop holds no rovctl controller, or more than one.
     """
-    name, design = controller_part(loop)
-    if not ranges:
-        raise ValueError(
-            f"ranges: give the draws for loop {loop.name!r} (state labels "
-            f"{list(loop.state_labels)} or parameters), e.g. {{'plant_theta': (-1, 1)}}"
-        )
-    return AuditDesign(
-        name=loop.name,
-        kind="controller",
-        build=lambda: loop,
-        ranges=dict(ranges),
-        t_final=20.0,
-        dt=1e-3,
-        tol={"e1": CONTROLLER_TOL, "e2": CONTROLLER_TOL, "s": CONTROLLER_TOL},
-        bound_keys=("T_s", "T_r", "T"),
-        signals=_controller_signals(name, design, loop),
-        controller=design,
-    )
+    return _controller_design(loop.name, lambda: loop, dict(ranges or {}))
 
 
 def _thesis_controller(design: str) -> AuditDesign:
-    from .controllers import CONTROLLERS
     from .thesis import thesis_loop
 
-    def build():
-        return thesis_loop(design)
-
-    return AuditDesign(
-        name=design,
-        kind="controller",
-        build=build,
-        ranges=dict(CONTROLLER_RANGES),
-        t_final=20.0,
-        dt=1e-3,
-        tol={"e1": CONTROLLER_TOL, "e2": CONTROLLER_TOL, "s": CONTROLLER_TOL},
-        bound_keys=("T_s", "T_r", "T"),
-        signals=_controller_signals("controller", CONTROLLERS[design], build()),
-        controller=CONTROLLERS[design],
-    )
+    return _controller_design(design, lambda: thesis_loop(design), dict(CONTROLLER_RANGES))
 
 
 def _observer(kind_name: str, kind: str, t_final: float, keys: tuple) -> AuditDesign:
@@ -238,9 +241,9 @@ def _observer(kind_name: str, kind: str, t_final: float, keys: tuple) -> AuditDe
             "x_hat": "theta_hat",
             "v_hat": "q_hat",
             "d": "d",
-            "observer": "observer",
-            "plant": "plant",
         },
+        block="observer",
+        plant="plant",
     )
 
 
@@ -263,6 +266,7 @@ def _registry() -> dict[str, AuditDesign]:
         tol={"x": 1e-3},
         bound_keys=("lemma_3_1",),
         signals={"x": "x"},
+        settle=("x",),
     )
     out["super_twisting_errors"] = AuditDesign(
         name="super_twisting_errors",
@@ -274,6 +278,7 @@ def _registry() -> dict[str, AuditDesign]:
         tol={"e1": 1e-4, "e2": 1e-2},
         bound_keys=("super_twisting",),
         signals={"e1": "e1", "e2": "e2"},
+        settle=("e1", "e2"),
     )
     return out
 

@@ -25,7 +25,6 @@ __all__ = [
     "array_kernels",
     "combination",
     "evaluator",
-    "same_param",
     "scalar_kernels",
 ]
 
@@ -70,24 +69,6 @@ def _gatherer(part) -> Callable:
     return lambda Y, E: [g(Y, E) for g in getters]
 
 
-def same_param(a, b) -> bool:
-    """Return True when two parameter values are equal (callables only when identical)."""
-    if a is b:
-        return True
-    if callable(a) or callable(b):
-        return False
-    try:
-        return bool(np.all(a == b))
-    except (TypeError, ValueError):
-        return False
-
-
-def _same_value(a, b) -> bool:
-    if isinstance(a, np.ndarray) or isinstance(b, np.ndarray):
-        return bool(np.array_equal(a, b, equal_nan=True))
-    return a == b or (a != a and b != b)
-
-
 def evaluator(plan, kernels, blk_params, m, ctx):
     """Build the evaluation of ``plan`` for backend ``m`` (SCALAR, or a batch memo)."""
     ny = plan.ny
@@ -106,18 +87,23 @@ def evaluator(plan, kernels, blk_params, m, ctx):
         steps.append((kind, slice(*part.xs), slice(*part.ys), fn, g, p, ev.check, ev.part))
     steps = tuple(steps)
     dyns = tuple(
-        (slice(*part.xs), kernels[part.index][1], gathers[part.index], blk_params[part.index])
+        (
+            slice(*part.xs),
+            kernels[part.index][1],
+            gathers[part.index],
+            blk_params[part.index],
+            part.index,
+        )
         for part in parts
         if part.system.nstates and part.index not in stepped
     )
-    dyn_parts = [part.index for part in parts if part.system.nstates and part.index not in stepped]
     scalar = m is SCALAR
     clear = getattr(m, "clear", None)
 
     def stale(t, i, check, old, new):
         part = parts[i]
         for k in check:
-            if not _same_value(old[k], new[k]):
+            if not V.same_value(old[k], new[k]):
                 y = part.system.output_labels[k]
                 raise FeedthroughError(
                     f"output {y!r} of system {part.name!r} changed at t = {t:.6g} s when "
@@ -130,8 +116,7 @@ def evaluator(plan, kernels, blk_params, m, ctx):
     def evaluate(t, xl, E, DX, with_dynamics=True):
         Y = [0.0] * ny
         u = None
-        i = -1
-        d = -1
+        i = -1  # the part being evaluated (for the except)
         try:
             for kind, xs, ys, fn, g, p, check, i in steps:
                 u = g(Y, E)
@@ -144,14 +129,12 @@ def evaluator(plan, kernels, blk_params, m, ctx):
                     stale(t, i, check, Y[ys], y)
                     Y[ys] = y
             if with_dynamics:
-                for d, (xs, fn, g, p) in enumerate(dyns):  # noqa: B007 (d: for the except)
+                for xs, fn, g, p, i in dyns:  # noqa: B007 (i: for the except)
                     u = g(Y, E)
                     DX[xs] = fn(t, xl[xs], u, p, m)
         except V.NONFINITE_ERRORS as exc:
             if not scalar:
                 raise
-            if d >= 0:
-                i = dyn_parts[d]
             part = parts[i] if i >= 0 else None
             xs = xl[part.xs[0] : part.xs[1]] if part is not None else xl
             err = V.nonfinite_error(exc, t, xs, u if u is not None else [])
@@ -301,7 +284,7 @@ def array_kernels(part, p: dict, X0: np.ndarray, ctx: BatchContext, where: str, 
     def call_upd(t, X, U, pp, n):
         return _rows(upd(t, X, U, pp), nx, n, name, "updfcn")
 
-    broadcasts, reason = _probe_broadcast(sub, p, X0, ctx.n, call_out, call_upd, keys)
+    broadcasts, reason = _probe_broadcast(sub, p, X0, call_out, call_upd, keys)
     if broadcasts:
 
         def output(t, x, u, pp, m):
@@ -352,7 +335,7 @@ def array_kernels(part, p: dict, X0: np.ndarray, ctx: BatchContext, where: str, 
     return per_run(call_out1, ny), per_run(call_upd1, nx), None
 
 
-def _probe_columns(X0: np.ndarray, n: int) -> list[int]:
+def _probe_columns(X0: np.ndarray) -> list[int]:
     """Return the runs to probe: the first, and those at the extremes of every state."""
     cols = [0]
     for row in X0:
@@ -363,14 +346,14 @@ def _probe_columns(X0: np.ndarray, n: int) -> list[int]:
     return cols
 
 
-def _probe_broadcast(sub, p, X0, n, call_out, call_upd, keys) -> tuple[bool, str]:
+def _probe_broadcast(sub, p, X0, call_out, call_upd, keys) -> tuple[bool, str]:
     """Check that the system evaluates a batch as it evaluates each run alone.
 
     The probe batch holds the first run and the runs at the extremes of each initial
     state (so that code branching on values sees different branches), each nudged to be
     distinct, with distinct inputs.
     """
-    cols = _probe_columns(X0, n) if X0.size else [0, 0, 0]
+    cols = _probe_columns(X0) if X0.size else [0, 0, 0]
     K = len(cols)
     X = X0[:, cols].astype(float).copy() if X0.size else np.zeros((sub.nstates, K))
     spread = np.arange(K) - (K - 1) / 2.0

@@ -14,6 +14,8 @@ from collections.abc import Mapping, Sequence
 import control as ct
 import numpy as np
 
+from . import validation as V
+
 __all__ = [
     "declarations_version",
     "declare_feedthrough",
@@ -173,12 +175,8 @@ def probe_feedthrough(
                     else:
                         reads_all = False
                     for k in range(len(outs)):
-                        if reads_all or not _equal_nan(y0[k], y2[k]):
+                        if reads_all or not V.same_value(y0[k], y2[k]):
                             reads[k].add(ins[j])
     if evaluated == 0:
         return None
     return {y: tuple(u for u in ins if u in reads[k]) for k, y in enumerate(outs)}
-
-
-def _equal_nan(a, b) -> bool:
-    return a == b or (a != a and b != b)

@@ -8,7 +8,7 @@ import numpy as np
 
 from . import validation as V
 
-__all__ = ["ExternalInputs", "is_number"]
+__all__ = ["ExternalInputs"]
 
 
 class ExternalInputs:
@@ -57,7 +57,7 @@ class ExternalInputs:
             self.sources = [("fun", spec, i if n > 1 else None) for i in range(n)]
             self._check_fun(spec)
         else:
-            arr = V.number_array("inputs", spec) if not is_number(spec) else None
+            arr = V.number_array("inputs", spec) if not V.is_number(spec) else None
             if arr is None:
                 value = V.finite("inputs", spec)
                 self.sources = [("const", value)] * n
@@ -78,7 +78,7 @@ class ExternalInputs:
             self.callable = True
             self._check_fun(v, name)
             return ("fun", v, None)
-        if is_number(v):
+        if V.is_number(v):
             return ("const", V.finite(name, v))
         return self._grid_array(name, V.number_array(name, v, ndim=1))
 
@@ -132,11 +132,6 @@ class ExternalInputs:
                     if s[0] == "fun":
                         U[i, k] = vals[i]
         return U
-
-
-def is_number(v) -> bool:
-    """Return True for a real number (int, float or NumPy number; not a bool)."""
-    return isinstance(v, (int, float, np.number)) and not isinstance(v, (bool, np.bool_))
 
 
 def _interp(T: np.ndarray, U: np.ndarray, t: float) -> float:

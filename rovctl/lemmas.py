@@ -33,10 +33,6 @@ __all__ = [
 ]
 
 
-def _nonneg(name: str, value) -> float:
-    return V.positive(name, value, strict=False)
-
-
 def lemma_3_1_value(v0, rho1, rho2):
     """Return Lemma 3.1's (= 4.1's) bound V0^(1-rho2) / (rho1 (1-rho2)), unguarded."""
     return v0 ** (1.0 - rho2) / (rho1 * (1.0 - rho2))
@@ -82,7 +78,7 @@ def lemma_3_1_bound(v0: float, rho1: float, rho2: float, *, warn: bool = True) -
     >>> lemma_3_1_bound(4.0, 2.0, 0.5).value  # 4^0.5 / (2 * 0.5)
     2.0
     """
-    v0 = _nonneg("v0", v0)
+    v0 = V.nonnegative("v0", v0)
     rho1 = V.finite("rho1", rho1)
     rho2 = V.finite("rho2", rho2)
     c = Checks()
@@ -145,7 +141,7 @@ def lemma_4_2_bound(
     >>> round(b.value, 12) == round(2 * math.log(2.0), 12)
     True
     """
-    v0 = _nonneg("v0", v0)
+    v0 = V.nonnegative("v0", v0)
     rho1, rho2, rho3 = V.finite("rho1", rho1), V.finite("rho2", rho2), V.finite("rho3", rho3)
     c = Checks()
     c.compare("rho1", rho1, ">", 0.0, f"rho1 > 0 (rho1 = {rho1:g})")
@@ -214,7 +210,7 @@ def lemma_4_3_bound(
         inputs["rho4"] = 1.0 - 1.0 / (2.0 * rho3)
         inputs["rho5"] = 1.0 + 1.0 / (2.0 * rho3)
     if v0 is not None:
-        v0 = _nonneg("v0", v0)
+        v0 = V.nonnegative("v0", v0)
         inputs["V0"] = v0
         inputs["tight_value"] = safe_value(
             lambda: (

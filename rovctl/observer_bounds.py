@@ -21,10 +21,6 @@ from .lemmas import lemma_3_1_value, lemma_4_2_value, lemma_4_3_value
 __all__ = ["coef_4_28", "observer_theorem_bounds", "super_twisting_bound"]
 
 
-def _nonneg(name: str, value) -> float:
-    return V.positive(name, value, strict=False)
-
-
 def coef_4_28(eta3, n, beta):
     """Return the coefficient eta3 n^-beta 2^(1-beta) of the V^beta term of inequality 4.28."""
     return eta3 * n ** (-beta) * 2.0 ** (1.0 - beta)
@@ -135,8 +131,8 @@ def observer_theorem_bounds(
     >>> round(b["lemma_4_2"].value, 3)
     14.409
     """
-    ex0 = _nonneg("ex0_norm", ex0_norm)
-    ev0 = _nonneg("ev0_norm", ev0_norm)
+    ex0 = V.nonnegative("ex0_norm", ex0_norm)
+    ev0 = V.nonnegative("ev0_norm", ev0_norm)
     eta0, eta2, eta3 = V.finite("eta0", eta0), V.finite("eta2", eta2), V.finite("eta3", eta3)
     alpha, beta = V.finite("alpha", alpha), V.finite("beta", beta)
     if isinstance(n, bool) or not float(V.finite("n", n)).is_integer() or int(n) < 1:
@@ -419,7 +415,7 @@ def super_twisting_bound(
     """
     e10, e20 = V.finite("e10", e10), V.finite("e20", e20)
     k1, k2 = V.finite("k1", k1), V.finite("k2", k2)
-    f = _nonneg("f_plus", f_plus)
+    f = V.nonnegative("f_plus", f_plus)
     c = Checks()
     c.compare("k1", k1, ">", 0.0, f"k1 > 0 (k1 = {k1:g})")
     k2min = f + 2.0 * f * f / (k1 * k1) if k1 != 0 else math.inf

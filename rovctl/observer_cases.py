@@ -346,15 +346,7 @@ def reproduce_observer(
         'params': {...}, 'response': TimeResponseData}}``. ``x``, ``v`` and
         ``bounds_s`` are JSON-ready (non-finite numbers as ``None``).
     """
-    if tolerance is not None:
-        warnings.warn(
-            "reproduce_observer(tolerance=...) is deprecated; use tol=",
-            DeprecationWarning,
-            stacklevel=2,
-        )
-        if tol is not None:
-            raise TypeError("reproduce_observer: give tol only (tolerance is its alias)")
-        tol = tolerance
+    tol = V.renamed("reproduce_observer", "tol", tol, "tolerance", tolerance)
     tol = dict(OBSERVER_TOL if tol is None else tol)
     out = {}
     bar = progress_bar(progress, len(observers), "observer case", "run")
@@ -606,13 +598,7 @@ def reproduce_output_feedback(
     return out
 
 
-def __getattr__(name: str):
-    # Deprecated module attributes (documented under their former names).
-    if name == "OBSERVER_TOLERANCE":
-        warnings.warn(
-            "observer_cases.OBSERVER_TOLERANCE is deprecated; use OBSERVER_TOL",
-            DeprecationWarning,
-            stacklevel=2,
-        )
-        return OBSERVER_TOL
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+# Deprecated module attributes (documented under their former names).
+__getattr__ = V.deprecated_attributes(
+    __name__, {"OBSERVER_TOLERANCE": ("OBSERVER_TOL", OBSERVER_TOL)}
+)

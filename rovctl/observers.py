@@ -17,7 +17,6 @@ Vectors are lists of per-DOF signals and norms are computed as ``(sum of squares
 from __future__ import annotations
 
 import math
-import warnings
 from collections.abc import Callable, Mapping, Sequence
 
 from . import validation as V
@@ -170,8 +169,8 @@ def super_twisting_conditions(
     >>> round(c["k1_min"], 4), c["holds"]
     (13.4164, True)
     """
-    k1 = _renamed("k1", k1, "alpha1", alpha1, "super_twisting_conditions")
-    k2 = _renamed("k2", k2, "alpha2", alpha2, "super_twisting_conditions")
+    k1 = V.renamed("super_twisting_conditions", "k1", k1, "alpha1", alpha1)
+    k2 = V.renamed("super_twisting_conditions", "k2", k2, "alpha2", alpha2)
     if k1 is None or k2 is None or f_plus is None:
         raise TypeError("super_twisting_conditions needs k1, k2 and f_plus")
     a1 = V.positive("k1", k1)
@@ -193,18 +192,6 @@ _CONDITION_ALIASES = {
     "alpha1_min": "k1_min",
     "alpha1_condition": "k1_condition",
 }
-
-
-def _renamed(new: str, value, old: str, old_value, where: str):
-    """Return a keyword given by its current name or its deprecated one."""
-    if old_value is None:
-        return value
-    if value is not None:
-        raise TypeError(f"{where}: give {new} only ({old} is its deprecated alias)")
-    warnings.warn(
-        f"{where}({old}=...) is deprecated; use {new}=", DeprecationWarning, stacklevel=3
-    )
-    return old_value
 
 
 # --- helpers --------------------------------------------------------------------------------
@@ -627,8 +614,8 @@ def super_twisting_observer(
     >>> [round(v, 6) for v in obs.dynamics(0.0, [0.0, 0.0], [1.0, 0.0]).tolist()]
     [3.0, 6.924413]
     """
-    k1 = _renamed("k1", k1, "alpha1", alpha1, "super_twisting_observer")
-    k2 = _renamed("k2", k2, "alpha2", alpha2, "super_twisting_observer")
+    k1 = V.renamed("super_twisting_observer", "k1", k1, "alpha1", alpha1)
+    k2 = V.renamed("super_twisting_observer", "k2", k2, "alpha2", alpha2)
     n = check_chain_model(f, g, n)
     fp = V.positive("f_plus", f_plus, strict=False)
     params = {

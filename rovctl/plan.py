@@ -47,11 +47,9 @@ from .evaluation import (
     array_kernels,
     combination,
     evaluator,
-    same_param,
     scalar_kernels,
 )
 from .feedthrough import declarations_version, declared_feedthrough, probe_feedthrough
-from .inputs import is_number
 
 __all__ = ["Evaluation", "LoopPlan", "Part", "Resolved", "loop_plan"]
 
@@ -334,7 +332,7 @@ class LoopPlan:
                 if i == part.index:
                     p[k] = float(p[k][0])
             old = part.probed_with or {}
-            if old.keys() == p.keys() and all(same_param(old[k], p[k]) for k in p):
+            if old.keys() == p.keys() and all(V.same_param(old[k], p[k]) for k in p):
                 continue
             before = dict(part.depends)
             self._probe(part, p)
@@ -594,7 +592,7 @@ class LoopPlan:
                 over = {k: v for k, v in generic.items() if k in part.params}
                 over.update(specific.get(part.index, {}))
                 for k, v in part.params.items():  # a loop-level value reaches the block too
-                    if k in loop_params and k not in over and not same_param(loop_params[k], v):
+                    if k in loop_params and k not in over and not V.same_param(loop_params[k], v):
                         over[k] = loop_params[k]
                 if over:
                     _validate_block(part.system, over)
@@ -610,12 +608,12 @@ class LoopPlan:
             defaults = [self.parts[i].params.get(key) for i in owners]
             if batch and isinstance(value, (list, tuple, np.ndarray)):
                 arr = np.asarray(value)
-                if arr.ndim == 1 and arr.dtype.kind in "iuf" and all(map(is_number, defaults)):
+                if arr.ndim == 1 and arr.dtype.kind in "iuf" and all(map(V.is_number, defaults)):
                     arr = V.number_array(name, arr)
                     lengths[name] = arr.size
                     return arr
             return value
-        if is_number(value):
+        if V.is_number(value):
             # as given (an int stays an int), so messages quote it as python-control's would
             return value.item() if isinstance(value, np.generic) else value
         if isinstance(value, (str, bytes, bool, np.bool_)) or value is None:
@@ -674,7 +672,7 @@ class LoopPlan:
                 if key not in labels:
                     raise ValueError(f"x0: unknown state {key!r}; states are {labels}")
                 name = f"x0[{key!r}]"
-                if is_number(value):
+                if V.is_number(value):
                     parsed[key] = V.finite(name, value)
                     continue
                 arr = V.number_array(name, value)

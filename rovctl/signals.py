@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import warnings
 from collections.abc import Callable, Sequence
 
 from . import validation as V
@@ -81,13 +80,7 @@ def reference(
     """
     if not callable(theta_d):
         raise ValueError(f"theta_d must be callable theta_d(t), got {theta_d!r}")
-    if fd_step is not None:
-        warnings.warn(
-            "reference(fd_step=...) is deprecated; use fd_dt=", DeprecationWarning, stacklevel=2
-        )
-        if fd_dt is not None:
-            raise TypeError("reference: give fd_dt only (fd_step is its deprecated alias)")
-        fd_dt = fd_step
+    fd_dt = V.renamed("reference", "fd_dt", fd_dt, "fd_step", fd_step)
     h = V.positive("fd_dt", 1e-3 if fd_dt is None else fd_dt)
     q_d = q_d if q_d is not None else _central_derivative(theta_d, h)
     qdot_d = qdot_d if qdot_d is not None else _central_derivative(q_d, h)

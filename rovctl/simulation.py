@@ -12,7 +12,7 @@ from .inputs import ExternalInputs
 from .plan import LoopPlan, loop_plan
 from .settings import check_horizon, check_memory
 from .solvers import FixedGrid, FixedStepSolver, get_solver
-from .validation import NONFINITE_ERRORS, SimulationError, nonfinite_error
+from .validation import SimulationError, guard_nonfinite
 
 __all__ = ["default_initial_state", "simulate"]
 
@@ -67,6 +67,11 @@ def _one_pass_system(plan: LoopPlan, blk_params: list[dict], ext: ExternalInputs
         E = at(t) if at else np.asarray(u, dtype=float).tolist()
         return select(out(t, np.asarray(x, dtype=float).tolist(), E), E)
 
+    return _loop_system(plan, updfcn, outfcn)
+
+
+def _loop_system(plan: LoopPlan, updfcn, outfcn) -> ct.NonlinearIOSystem:
+    """Return ``updfcn``/``outfcn`` as one system with the loop's signal names."""
     return ct.nlsys(
         updfcn,
         outfcn,
@@ -112,33 +117,15 @@ def _python_control_system(plan: LoopPlan, blk_params: list[dict], ext: External
     def outfcn(t, x, u, _):
         return run._out(t, x, np.asarray(at(t)))
 
-    return ct.nlsys(
-        updfcn,
-        outfcn,
-        inputs=plan.input_labels,
-        outputs=plan.output_labels,
-        states=plan.state_labels,
-        name=system.name,
-    )
+    return _loop_system(plan, updfcn, outfcn)
 
 
 def _guard_overflow(sub) -> None:
     """Make a user system's overflow a SimulationError, as on the one-pass path."""
     for attr in ("updfcn", "outfcn"):
         fn = getattr(sub, attr)
-        if fn is None:
-            continue
-
-        def guarded(t, x, u, p, _fn=fn):
-            try:
-                return _fn(t, x, u, p)
-            except NONFINITE_ERRORS as exc:
-                err = nonfinite_error(exc, t, x, u)
-                if err is None:
-                    raise
-                raise err from None
-
-        setattr(sub, attr, guarded)
+        if fn is not None:
+            setattr(sub, attr, guard_nonfinite(fn))
 
 
 # Bytes per time point held by input_output_response and the solver: the grid, states

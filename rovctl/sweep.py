@@ -14,7 +14,6 @@ from __future__ import annotations
 
 import os
 import pickle
-import warnings
 from collections.abc import Callable, Mapping, Sequence
 from concurrent.futures import Executor, ProcessPoolExecutor, as_completed
 from dataclasses import dataclass, field
@@ -234,16 +233,14 @@ def _executor(executor, n_chunks):
 
 
 def _samples(n_samples, n_runs) -> int | None:
-    if n_runs is not None:
-        if n_samples is not None:
-            raise TypeError("sweep: give n_samples only (n_runs is its deprecated alias)")
-        warnings.warn(
-            "sweep(n_runs=...) is deprecated: it counts random samples per grid point; use "
-            "n_samples (SweepResult.n_runs is the total number of runs)",
-            DeprecationWarning,
-            stacklevel=3,
-        )
-        n_samples = n_runs
+    n_samples = V.renamed(
+        "sweep",
+        "n_samples",
+        n_samples,
+        "n_runs",
+        n_runs,
+        why=" (it counts random samples per grid point; SweepResult.n_runs is the total)",
+    )
     if n_samples is None:
         return None
     return V.integer("n_samples", n_samples, minimum=1)

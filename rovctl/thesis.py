@@ -9,11 +9,11 @@ derivative designs reading the plant's acceleration, and the adaptive designs'
 from __future__ import annotations
 
 import csv
-import warnings
 from importlib import resources
 
 import control as ct
 
+from . import validation as V
 from .controllers import CONTROLLERS, controller
 from .loops import tracking_loop
 from .metrics import chattering_index, performance
@@ -159,13 +159,7 @@ def reproduce_table_5_1(
     return out
 
 
-def __getattr__(name: str):
-    # Deprecated module attributes (documented under their former names).
-    if name == "TOLERANCE":
-        warnings.warn(
-            "thesis.TOLERANCE is deprecated; use TABLE_RTOL (a relative agreement)",
-            DeprecationWarning,
-            stacklevel=2,
-        )
-        return TABLE_RTOL
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+# Deprecated module attributes (documented under their former names).
+__getattr__ = V.deprecated_attributes(
+    __name__, {"TOLERANCE": ("TABLE_RTOL (a relative agreement)", TABLE_RTOL)}
+)

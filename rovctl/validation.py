@@ -149,6 +149,121 @@ def positive(name: str, value, *, strict: bool = True) -> float:
     return v
 
 
+def nonnegative(name: str, value) -> float:
+    """Check ``value >= 0``."""
+    return positive(name, value, strict=False)
+
+
+def is_number(v) -> bool:
+    """Return True for a real number (int, float or NumPy number; not a bool)."""
+    return isinstance(v, (int, float, np.number)) and not isinstance(v, (bool, np.bool_))
+
+
+def same_value(a, b) -> bool:
+    """Return True when two numbers or arrays are equal, NaN equal to NaN."""
+    if isinstance(a, np.ndarray) or isinstance(b, np.ndarray):
+        return bool(np.array_equal(a, b, equal_nan=True))
+    return a == b or (a != a and b != b)
+
+
+def same_param(a, b) -> bool:
+    """Return True when two parameter values are equal (callables only when identical)."""
+    if a is b:
+        return True
+    if callable(a) or callable(b):
+        return False
+    try:
+        return bool(np.all(a == b))
+    except (TypeError, ValueError):
+        return False
+
+
+def renamed(where: str, new: str, value, old: str, old_value, *, why: str = ""):
+    """Return a keyword given by its current name or by its deprecated one (with a warning).
+
+    Parameters
+    ----------
+    where : str
+        The function, for messages.
+    new, old : str
+        Current and deprecated keyword names.
+    value, old_value : object
+        Their values (None when not given).
+    why : str, optional
+        Said in the deprecation message.
+
+    Returns
+    -------
+    object
+        The value given.
+
+    Raises
+    ------
+    TypeError
+        When both names are given.
+    """
+    if old_value is None:
+        return value
+    if value is not None:
+        raise TypeError(f"{where}: give {new} only ({old} is its deprecated alias)")
+    warnings.warn(
+        f"{where}({old}=...) is deprecated; use {new}={why}",
+        DeprecationWarning,
+        stacklevel=user_stacklevel(),
+    )
+    return old_value
+
+
+def deprecated_attributes(module: str, names: Mapping[str, tuple[str, object]]):
+    """Return a module ``__getattr__`` answering former attribute names with a warning.
+
+    Parameters
+    ----------
+    module : str
+        The module's ``__name__``.
+    names : mapping
+        ``{former name: (current name, value)}``.
+
+    Returns
+    -------
+    callable
+        To assign to the module's ``__getattr__``.
+    """
+
+    def __getattr__(name: str):
+        if name in names:
+            new, value = names[name]
+            warnings.warn(
+                f"{module.rsplit('.', 1)[-1]}.{name} is deprecated; use {new}",
+                DeprecationWarning,
+                stacklevel=2,
+            )
+            return value
+        raise AttributeError(f"module {module!r} has no attribute {name!r}")
+
+    return __getattr__
+
+
+def guard_nonfinite(fn):
+    """Wrap python-control's ``fn(t, x, u, params)``: an overflow is a SimulationError.
+
+    A :data:`NONFINITE_ERRORS` exception becomes a :class:`SimulationError` naming the
+    time when it means a non-finite state (see :func:`nonfinite_error`); any other
+    exception propagates as itself.
+    """
+
+    def guarded(t, x, u, params):
+        try:
+            return fn(t, x, u, params)
+        except NONFINITE_ERRORS as exc:
+            err = nonfinite_error(exc, t, x, u)
+            if err is None:
+                raise
+            raise err from None
+
+    return guarded
+
+
 def nonzero(name: str, value) -> float:
     """Check ``value != 0``."""
     v = finite(name, value)

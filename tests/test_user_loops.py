@@ -117,6 +117,24 @@ def test_external_inputs_of_a_batch_are_those_of_simulate(inputs):
         np.testing.assert_allclose(np.ravel(one.inputs), [inputs(t) for t in one.time])
 
 
+def test_a_callable_input_is_python_controls_source_block():
+    # Independent reference: the callable as a stateless source block inside the loop,
+    # which python-control evaluates at every RK4 stage time itself.
+    def w(t):
+        return 0.5 * np.sin(3.0 * t)
+
+    src = ct.nlsys(None, lambda t, x, u, p: [w(t)], inputs=0, outputs=["w"], name="src")
+    closed = ct.interconnect(
+        [src, *forced_pendulum_loop().syslist],
+        inputs=[],
+        outputs=["angle", "rate", "torque"],
+        name="sourced",
+    )
+    ref = _iorp(closed, 1.0, [0.1, 0.0], U=np.zeros((0, 1001)))
+    res = rovctl.simulate_batch(forced_pendulum_loop(), 1.0, x0=[0.1, 0.0], dt=DT, inputs=w)
+    assert _rel(res.outputs[0], ref.outputs) <= 1e-12
+
+
 def test_an_array_input_follows_python_control_interpolation():
     # U on the grid, interpolated linearly at the stages exactly as input_output_response
     loop = forced_pendulum_loop()
