@@ -63,7 +63,11 @@ class Block(ct.NonlinearIOSystem):
     (python-control calls each subsystem's ``_update_params`` once per simulation).
 
     ``output=None`` makes the outputs the states (no direct feedthrough); with ``step``
-    given and ``dynamics = output = None`` both come from ``step``.
+    given and ``dynamics = output = None`` both come from ``step``. ``state_outputs``
+    (output name -> state index) names outputs that are copies of a state: where the loop
+    plan needs only those before the block's inputs are known, it reads them from the
+    state instead of calling the output kernel (a test checks each map against the
+    equations).
 
     Users do not build a ``Block`` directly; the factories (:func:`rovctl.rov_pitch_plant`,
     :func:`rovctl.ntsmc1`, ...) do.
@@ -85,6 +89,7 @@ class Block(ct.NonlinearIOSystem):
         step: Kernel | None = None,
         param_aliases: Mapping[str, str] | None = None,
         design: object | None = None,
+        state_outputs: Mapping[str, int] | None = None,
     ) -> None:
         if step is not None and dynamics is None and output is None:
             # Both from the one kernel: ``step(t, x, u, p, m) -> (dx, y)``.
@@ -103,6 +108,7 @@ class Block(ct.NonlinearIOSystem):
                 return list(x)
 
             depends = {y: () for y in outputs}
+            state_outputs = {y: i for i, y in enumerate(outputs)}
         self.kernel_dynamics = dynamics
         self.kernel_output = output
         # Optional ``step(t, x, u, p, m) -> (dx, y)``: both at once, for blocks whose
@@ -119,6 +125,10 @@ class Block(ct.NonlinearIOSystem):
         )
         # depends[output] = input names that output reads directly (feedthrough).
         self.depends = {y: tuple(inputs) for y in outputs} if depends is None else dict(depends)
+        # state_outputs[k] = j: output k is state j (the loop plan reads such outputs from
+        # the state, without calling the kernel, before the block's inputs are known).
+        names = list(outputs)
+        self.state_outputs = {names.index(y): int(j) for y, j in (state_outputs or {}).items()}
 
         updfcn = _python_control_function(dynamics) if nstates else None
         outfcn = _python_control_function(output, stateless=not nstates)

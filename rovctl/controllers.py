@@ -45,9 +45,19 @@ def tracking_errors(theta, q, theta_d, q_d):
     return theta - theta_d, q - q_d
 
 
+def terminal_terms(e1, e2, alpha1, alpha2, alpha3, alpha4, m):
+    """Return the two terminal terms ``(alpha1 sig^alpha2(e1), alpha3 sig^alpha4(e2))``.
+
+    They are the integrands of the integral surface's ``z1``, ``z2`` (eq. 3.6) and, summed,
+    the terms of both surfaces (:func:`surface_terms`).
+    """
+    return alpha1 * sigpow(e1, alpha2, m), alpha3 * sigpow(e2, alpha4, m)
+
+
 def surface_terms(e1, e2, alpha1, alpha2, alpha3, alpha4, m):
     """Return the terminal terms ``alpha1 sig^alpha2(e1) + alpha3 sig^alpha4(e2)`` (3.6, 3.16)."""
-    return alpha1 * sigpow(e1, alpha2, m) + alpha3 * sigpow(e2, alpha4, m)
+    t1, t2 = terminal_terms(e1, e2, alpha1, alpha2, alpha3, alpha4, m)
+    return t1 + t2
 
 
 def equivalent_control(e2, terms, theta, q, qdot_d, a1_hat, a2_hat, m):
@@ -323,10 +333,11 @@ def controller(
     p_abs = p_abs_position if integral else p_abs_rate
 
     def signals(x, u, p, m):
-        # (e1, e2, s, u_eq, law, |p|): what the outputs and the dynamics need.
+        # (e1, e2, s, u_eq, law, |p|, terminal terms): what the outputs and dynamics need.
         theta, q, theta_d, q_d, qdot_d = u[0], u[1], u[2], u[3], u[4]
         e1, e2 = tracking_errors(theta, q, theta_d, q_d)
-        terms = surface_terms(e1, e2, p["alpha1"], p["alpha2"], p["alpha3"], p["alpha4"], m)
+        t1, t2 = terminal_terms(e1, e2, p["alpha1"], p["alpha2"], p["alpha3"], p["alpha4"], m)
+        terms = t1 + t2
         u_eq = equivalent_control(e2, terms, theta, q, qdot_d, p["a1_hat"], p["a2_hat"], m)
         if integral:
             s = integral_surface(e1, e2, x[0], x[1])
@@ -340,16 +351,13 @@ def controller(
         else:
             pa = None
             law = fixed_gain_law(s, p["k"], p["beta"], p[eta_key], m)
-        return e1, e2, s, u_eq, law, pa
+        return e1, e2, s, u_eq, law, pa, (t1, t2)
 
     def step(t, x, u, p, m):
         # Dynamics and outputs from one evaluation of the shared signals.
-        e1, e2, s, u_eq, law, pa = signals(x, u, p, m)
+        e1, e2, s, u_eq, law, pa, dz = signals(x, u, p, m)
         if integral:
-            dx = [
-                p["alpha1"] * sigpow(e1, p["alpha2"], m),
-                p["alpha3"] * sigpow(e2, p["alpha4"], m),
-            ]
+            dx = list(dz)  # z1' and z2' are the terminal terms (eq. 3.6)
             u_r = law
         else:
             dx = [law]

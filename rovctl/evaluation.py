@@ -84,6 +84,11 @@ def evaluator(plan, kernels, blk_params, m, ctx):
             stepped.add(ev.part)
         kind = _COMBINED if ev.combined else (_CHECKED if ev.check else _OUTPUT)
         g, p = gathers[ev.part], blk_params[ev.part]
+        if ev.from_states:
+            # outputs that are states: Y[y] = x[s], no kernel call (and no inputs needed)
+            kind, g = _STATES, _NO_INPUTS
+            x0, y0 = part.xs[0], part.ys[0]
+            fn = tuple((y0 + k, x0 + j) for k, j in ev.from_states)
         steps.append((kind, slice(*part.xs), slice(*part.ys), fn, g, p, ev.check, ev.part))
     steps = tuple(steps)
     dyns = tuple(
@@ -119,6 +124,10 @@ def evaluator(plan, kernels, blk_params, m, ctx):
         i = -1  # the part being evaluated (for the except)
         try:
             for kind, xs, ys, fn, g, p, check, i in steps:
+                if kind is _STATES:
+                    for k, j in fn:
+                        Y[k] = xl[j]
+                    continue
                 u = g(Y, E)
                 if kind is _OUTPUT:
                     Y[ys] = fn(t, xl[xs], u, p, m)
@@ -175,7 +184,11 @@ def evaluator(plan, kernels, blk_params, m, ctx):
     return rhs_array
 
 
-_OUTPUT, _COMBINED, _CHECKED = "output", "combined", "checked"
+_OUTPUT, _COMBINED, _CHECKED, _STATES = "output", "combined", "checked", "states"
+
+
+def _NO_INPUTS(Y, E):
+    return ()
 
 
 class _RowWriter:

@@ -121,12 +121,17 @@ class Evaluation:
     check : tuple of int
         Outputs computed at earlier evaluations of this (user) subsystem and consumed
         since; their values must not change now that all its inputs are exact.
+    from_states : tuple of (int, int)
+        ``(output, state)`` local index pairs: an early evaluation whose ready outputs are
+        all copies of states (a block's ``state_outputs``) reads them from the state
+        instead of calling the output kernel; empty otherwise.
     """
 
     part: int
     ready: tuple[int, ...]
     combined: bool
     check: tuple[int, ...] = ()
+    from_states: tuple[tuple[int, int], ...] = ()
 
 
 class Resolved(NamedTuple):
@@ -389,7 +394,10 @@ class LoopPlan:
             final = last_pos[i] == pos and all(before[j] for j in ysrc)
             if part.block:
                 combined = final and part.system.kernel_step is not None
-                order.append(Evaluation(i, ready, combined))
+                copies = part.system.state_outputs
+                early = not combined and all(k in copies for k in ready)
+                pairs = tuple((k, copies[k]) for k in ready) if early else ()
+                order.append(Evaluation(i, ready, combined, (), pairs))
             else:
                 check = tuple(earlier.get(i, ())) if final else ()
                 order.append(Evaluation(i, ready, False, check))

@@ -114,9 +114,17 @@ def rov_pitch_plant(
         theta, q = x
         return [theta, q, pitch_acceleration(theta, q, u[0], u[1], p["a1"], p["a2"], p["b"], m)]
 
+    def step(t, x, u, p, m):
+        # dynamics and outputs from one evaluation of eq. 3.3
+        theta, q = x
+        qdot = pitch_acceleration(theta, q, u[0], u[1], p["a1"], p["a2"], p["b"], m)
+        return [q, qdot], [theta, q, qdot]
+
     return Block(
         dynamics,
         output,
+        step=step,
+        state_outputs={outputs[0]: 0, outputs[1]: 1},
         params=params,
         inputs=inputs,
         outputs=outputs,
@@ -327,12 +335,20 @@ def double_integrator_chain(
         x, v = s[:n], s[n:]
         return list(x) + list(v) + chain_acceleration(x, v, u[:n], u[n:], f, g, m)
 
+    def step(t, s, u, p, m):
+        # dynamics and outputs from one evaluation of eq. 4.4
+        x, v = s[:n], s[n:]
+        acc = chain_acceleration(x, v, u[:n], u[n:], f, g, m)
+        return list(v) + acc, list(x) + list(v) + acc
+
     depends = {y: () for y in outputs[: 2 * n]}
     for i in range(n):
         depends[outputs[2 * n + i]] = (inputs[i], inputs[n + i])
     return Block(
         dynamics,
         output,
+        step=step,
+        state_outputs={y: j for j, y in enumerate(outputs[: 2 * n])},
         params={},
         inputs=inputs,
         outputs=outputs,

@@ -61,6 +61,38 @@ def test_every_declared_feedthrough_covers_what_the_equations_read(name, block):
         assert not missing, f"{name}: output {y!r} reads {missing}, not declared"
 
 
+@pytest.mark.parametrize("name,block", list(_factories().items()), ids=lambda v: str(v)[:20])
+def test_declared_state_outputs_and_step_kernels_agree_with_the_equations(name, block):
+    # An output declared a copy of a state is read from the state before the block's
+    # inputs are known; a step kernel replaces output + dynamics at the last evaluation.
+    # Both must give what the output and dynamics kernels give, at random points.
+    from rovctl.backend import SCALAR
+
+    rng = np.random.default_rng(7)
+    p = dict(block.params)
+    for _ in range(5):
+        x = rng.uniform(-2.0, 2.0, block.nstates).tolist()
+        u = rng.uniform(-2.0, 2.0, block.ninputs).tolist()
+        t = float(rng.uniform(0.0, 3.0))
+        y = block.kernel_output(t, x, u, p, SCALAR)
+        for k, j in block.state_outputs.items():
+            assert y[k] == x[j], f"{name}: output {k} is not state {j}"
+        if block.kernel_step is not None and block.nstates:
+            dx, ys = block.kernel_step(t, x, u, p, SCALAR)
+            assert list(ys) == list(y)
+            assert list(dx) == list(block.kernel_dynamics(t, x, u, p, SCALAR))
+
+
+def test_state_outputs_skip_the_output_kernel_before_inputs_are_known():
+    # The plant's theta and q are needed before u: the plan reads them from the state,
+    # then computes qdot and the dynamics in one call of the step kernel.
+    plan = loop_plan(thesis_loop("ntsmc1"))
+    plant = next(part for part in plan.parts if part.name == "plant")
+    evs = [ev for ev in plan.order if ev.part == plant.index]
+    assert [ev.from_states for ev in evs] == [((0, 0), (1, 1)), ()]
+    assert [ev.combined for ev in evs] == [False, True]
+
+
 def test_the_probe_sees_a_known_feedthrough():
     # The plant's acceleration reads u and d; angle and rate read nothing (this test fails
     # if the probe were blind).
@@ -108,9 +140,10 @@ def test_the_one_pass_order_of_the_thesis_loop():
     plan = loop_plan(thesis_loop("ntsmc1"))
     names = [plan.parts[e.part].name for e in plan.order]
     # plant angle/rate, reference, disturbance, controller (outputs and dynamics in one
-    # call), then the plant's acceleration, which needs u
+    # call), then the plant's acceleration, which needs u (with its dynamics, in one call
+    # of its step kernel)
     assert names == ["plant", "reference", "disturbance", "controller", "plant"]
-    assert [e.combined for e in plan.order] == [False, False, False, True, False]
+    assert [e.combined for e in plan.order] == [False, False, False, True, True]
 
 
 # --- one key rule everywhere ---------------------------------------------------------------
