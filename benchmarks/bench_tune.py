@@ -18,7 +18,9 @@ Measured in one run, on the NTSMC1 thesis loop (``thesis_loop("ntsmc1")``, 20 s 
 (a) and (b) are repeated ``REPEAT`` times, interleaved, and the minimum kept (the
 machine is shared). Run: ``python benchmarks/bench_tune.py`` (about 6 min);
 ``--quick`` runs (c) on a 5 s horizon and scales its times by 4 (the cost per step of a
-batch does not depend on the horizon).
+batch does not depend on the horizon). ``--full`` runs instead (d): the whole
+30-generation tuning with the two-process pool, timed end to end (pool start, every
+generation, validation and baseline; about 10 min).
 """
 
 import argparse
@@ -43,6 +45,7 @@ VARY = {
     "controller.alpha3": (0.1, 3.0),
 }
 CONSTRAINTS = ["isv<=2000", "settle<=15"]
+TOL = 1e-2  # settling band of e1, rad (the docs' retuning uses the same)
 
 
 def one_batch():
@@ -60,7 +63,7 @@ def one_batch():
         x0=x0,
         params=params,
         metrics_only=True,
-        settling={"e1": 1e-3},
+        settling={"e1": TOL},
     )
     return time.perf_counter() - t0
 
@@ -77,6 +80,7 @@ def one_evaluation():
         seed=0,
         t_final=T_FINAL,
         dt=DT,
+        tol=TOL,
     )
     return time.perf_counter() - t0
 
@@ -95,6 +99,7 @@ def tuning(generations, horizon, executor):
         rtol=0.0,
         t_final=horizon,
         dt=DT,
+        tol=TOL,
         executor=executor,
         progress=False,
     )
@@ -109,8 +114,25 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--quick", action="store_true", help="(c) on a 5 s horizon, scaled by 4")
     ap.add_argument("--generations", type=int, default=2, help="generations timed in (c)")
+    ap.add_argument(
+        "--full",
+        action="store_true",
+        help="(d) only: the whole 30-generation tuning with the process pool, timed end to end",
+    )
     args = ap.parse_args()
     warnings.simplefilter("ignore", rovctl.TheoremConditionWarning)
+    if args.full:
+        t0 = time.perf_counter()
+        _, _, _, res = tuning(30, T_FINAL, "process")
+        wall = time.perf_counter() - t0
+        print(
+            f"(d) thesis-case tuning, 30 generations x population 15 x {N_SCEN} scenarios, "
+            f"{T_FINAL:g} s at {DT:g} s, process pool (2): {wall / 60:.2f} min wall "
+            f"({res.n_runs} runs, {len(res.history) - 1} generations)   target <= 10 min: "
+            f"{'met' if wall <= 600 else 'NOT met'}"
+        )
+        print(res.format_text())
+        return
 
     best_a, best_b = float("inf"), float("inf")
     for _ in range(REPEAT):

@@ -15,6 +15,7 @@ import math
 import os
 import re
 import warnings
+from collections import OrderedDict
 from collections.abc import Mapping
 from concurrent.futures import Executor
 from dataclasses import dataclass, field
@@ -28,6 +29,7 @@ from .batch import AUTO, check_settings, run_batch
 __all__ = [
     "BOUND_KEYS",
     "METRICS",
+    "NONFINITE_VIOLATION",
     "PENALTY",
     "Constraint",
     "Context",
@@ -63,8 +65,16 @@ BOUND_KEYS = ("T", "T_s", "T_r")
 reaching and sliding phase, s. A bound that does not apply to a run counts as violated."""
 
 PENALTY = 1e30
-"""Value handed to the optimiser for a criterion that is infinite or NaN (a run that did
-not settle or went non-finite); the reported values stay ``inf``."""
+"""Energy handed to the optimiser for an objective that is infinite or NaN (a run that did
+not settle or went non-finite): ``PENALTY x (1 + share of such scenarios)``, so that
+fewer failing scenarios rank better; the reported values stay ``inf``."""
+
+NONFINITE_VIOLATION = 1e6
+"""Relative violation of a constraint whose value (worst case or quantile) is infinite or
+NaN: ``NONFINITE_VIOLATION x (1 + share of scenarios that violate it)``. It ranks such a
+member below one with a finite violation, and, among such members, the one with fewer
+violating scenarios first, so that the search is not blind before a first member settles
+in every scenario."""
 
 _ERROR_METRICS = {"iae": "IAE", "itae": "ITAE", "ise": "ISE"}
 _CONTROL_METRICS = ("isv", "tv", "peak_u")
@@ -238,7 +248,10 @@ def mismatch_ranges(
     f = V.finite("fraction", fraction)
     if not 0.0 <= f < 1.0:
         raise ValueError(f"fraction must lie in [0, 1), got {fraction!r}")
-    nominal = {"plant.a1": 0.6, "plant.a2": 3.0, "plant.b": 2.0} if nominal is None else nominal
+    if nominal is None:  # the pitch plant's own defaults (eq. 5.2)
+        from .plants import rov_pitch_plant
+
+        nominal = {f"plant.{k}": v for k, v in rov_pitch_plant().params.items()}
     out = {}
     for k, v in nominal.items():
         v = V.finite(f"nominal[{k!r}]", v)
@@ -265,7 +278,10 @@ def design_loop(name: str) -> ct.NonlinearIOSystem:
         return audit_design(name).build()
 
 
-_BUILT: dict = {}
+# Loops built from a design name or a factory, by spec, so that a worker process builds
+# each once per tuning, not once per generation; the least recently used goes first.
+_BUILT: OrderedDict = OrderedDict()
+_BUILT_MAX = 8
 
 
 def loop_of(spec):
@@ -273,9 +289,12 @@ def loop_of(spec):
     if isinstance(spec, ct.InputOutputSystem):
         return spec
     try:
-        return _BUILT[spec]
+        loop = _BUILT[spec]
     except (KeyError, TypeError):
         pass
+    else:
+        _BUILT.move_to_end(spec)
+        return loop
     loop = design_loop(spec) if isinstance(spec, str) else spec()
     if not isinstance(loop, ct.NonlinearIOSystem):
         raise TypeError(
@@ -285,6 +304,9 @@ def loop_of(spec):
         _BUILT[spec] = loop
     except TypeError:
         pass
+    else:
+        while len(_BUILT) > _BUILT_MAX:
+            _BUILT.popitem(last=False)
     return loop
 
 
@@ -465,7 +487,8 @@ class Evaluator:
         self.scen = scenarios
         self.n = n
         self.cache: dict[bytes, dict] = {}
-        self.new = 0
+        self.new = 0  # members simulated by the last call of evaluate
+        self.runs = 0  # closed-loop runs simulated so far (members x scenarios)
 
     def _tasks(self, X):
         ctx, S = self.ctx, self.n
@@ -518,32 +541,30 @@ class Evaluator:
         ctx = self.ctx
         P, S = X.shape[0], self.n
         vals = {m.name: np.full((P, S), np.inf) for m in bounds}
-        for idx, E in self._run(_initial_part, X):
-            E = E.reshape(3, P, idx.size)
-            for p in range(P):
-                for jj, j in enumerate(idx):
-                    cp = dict(ctx.bound_params)
-                    for i, name in enumerate(ctx.names):
-                        key = ctx.bound_key(name)
-                        if key is not None:
-                            cp[key] = float(X[p, i])
-                    for name, v in self.scen.items():
-                        key = ctx.bound_key(name)
-                        if key is not None:
-                            cp[key] = float(v[j])
-                    e0 = (float(E[0, p, jj]), float(E[1, p, jj]))
-                    try:
-                        with warnings.catch_warnings():
-                            warnings.simplefilter("ignore")
+        tuned = [(i, ctx.bound_key(name)) for i, name in enumerate(ctx.names)]
+        tuned = [(i, key) for i, key in tuned if key is not None]
+        drawn = [(v, ctx.bound_key(name)) for name, v in self.scen.items()]
+        drawn = [(v, key) for v, key in drawn if key is not None]
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            for idx, E in self._run(_initial_part, X):
+                E = E.reshape(3, P, idx.size)
+                for p in range(P):
+                    for jj, j in enumerate(idx):
+                        cp = dict(ctx.bound_params)
+                        cp.update({key: float(X[p, i]) for i, key in tuned})
+                        cp.update({key: float(v[j]) for v, key in drawn})
+                        e0 = (float(E[0, p, jj]), float(E[1, p, jj]))
+                        try:
                             recs = controller_bounds(
                                 ctx.bound_design, cp, e0, float(E[2, p, jj]), warn=False
                             )
-                    except (TypeError, ValueError):
-                        continue
-                    for m in bounds:
-                        rec = recs[m.bound]
-                        if rec.applicable and rec.value is not None:
-                            vals[m.name][p, j] = float(rec.value)
+                        except (TypeError, ValueError):
+                            continue
+                        for m in bounds:
+                            rec = recs[m.bound]
+                            if rec.applicable and rec.value is not None:
+                                vals[m.name][p, j] = float(rec.value)
         return vals
 
     def evaluate(self, X) -> list[dict]:
@@ -552,6 +573,7 @@ class Evaluator:
         keys = [row.tobytes() for row in X]
         todo = [i for i, k in enumerate(keys) if k not in self.cache]
         self.new = len(todo)
+        self.runs += len(todo) * self.n
         if todo:
             sub = X[todo]
             vals = self.values(sub)
@@ -601,24 +623,33 @@ class Context:
     def summarize(self, vals: dict[str, np.ndarray]) -> dict:
         """Return one member's criteria over its scenarios, constraint values, energy."""
         q = self.quantile
-        obj = _aggregate(vals[self.objective.name], q, True)
+        ov = np.asarray(vals[self.objective.name], dtype=float)
+        obj = _aggregate(ov, q, True)
         cons, g = {}, []
         for c in self.constraints:
             worse_up = c.op == "<="
-            v = _aggregate(vals[c.metric.name], q, worse_up)
+            cv = np.asarray(vals[c.metric.name], dtype=float)
+            v = _aggregate(cv, q, worse_up)
             cons[c.text] = v
             scale = max(abs(c.limit), 1e-12)
             gi = (v - c.limit) / scale if worse_up else (c.limit - v) / scale
-            g.append(gi if math.isfinite(gi) else PENALTY)
+            if not math.isfinite(gi):
+                with np.errstate(invalid="ignore"):
+                    bad = ~np.isfinite(cv) | ((cv > c.limit) if worse_up else (cv < c.limit))
+                gi = NONFINITE_VIOLATION * (1.0 + float(bad.mean()))
+            g.append(gi)
         g = np.array(g, dtype=float)
         violation = float(np.maximum(g, 0.0).sum()) if g.size else 0.0
+        energy = obj
+        if not math.isfinite(obj):
+            energy = PENALTY * (1.0 + float((~np.isfinite(ov)).mean()))
         return {
             "objective": obj,
             "constraints": cons,
             "g": g,
             "violation": violation,
             "feasible": violation == 0.0,
-            "energy": obj if math.isfinite(obj) else PENALTY,
+            "energy": energy,
         }
 
 

@@ -41,6 +41,7 @@ from .batch import AUTO
 from .criteria import (
     BOUND_KEYS,
     METRICS,
+    NONFINITE_VIOLATION,
     PENALTY,
     Evaluator,
     check_param,
@@ -63,6 +64,7 @@ from .sweep import check_picklable, make_executor
 __all__ = [
     "BOUND_KEYS",
     "METRICS",
+    "NONFINITE_VIOLATION",
     "PENALTY",
     "TuneResult",
     "evaluate_gains",
@@ -116,7 +118,8 @@ class TuneResult(Exportable):
     message : str
         What happened: the optimiser's message, or why the result is infeasible.
     n_runs : int
-        Closed-loop runs simulated (population and validation).
+        Closed-loop runs simulated (populations, the baseline where it was not in the
+        initial population, validation); a member met again is not simulated again.
     elapsed_s : float
         Wall time, s.
     meta : dict
@@ -448,7 +451,7 @@ def tune(
         history.append(
             {
                 "generation": len(history),
-                "evaluated": len(results),
+                "evaluated": ev.new,
                 "feasible": sum(r["feasible"] for r in results),
                 "best_objective": best[1] if best[0] == 0.0 and math.isfinite(best[1]) else None,
                 "best_violation": best[0],
@@ -534,8 +537,7 @@ def tune(
         message = f"the objective {obj.name} is not finite for the best gains (not settled?)"
     else:
         message = str(de.message)
-    n_members = sum(h["evaluated"] for h in history)
-    n_runs = n_members * S + len(X_val) * nv + (S if has_base else 0)
+    n_runs = ev.runs + vev.runs
     meta = {
         "t_final": st.t_final,
         "dt": st.dt,

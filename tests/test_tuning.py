@@ -104,10 +104,59 @@ def test_ise_optimum_from_lyapunov(unconstrained):
     assert len(res.history) == 13 and all(b is not None for b in best)
     assert all(b1 <= b0 for b0, b1 in itertools.pairwise(best))
     assert res.history[0]["evaluated"] == 6
-    assert res.n_runs == sum(h["evaluated"] for h in res.history) * 6 + 2 * 6 + 6
     # the loop's own c = 1 beside it, on the same scenarios
     assert res.baseline["gains"] == {"pd.c": 1.0}
     assert res.baseline["tuning"]["objective"] == pytest.approx(x_worst**2 * ise_of(1.0), rel=2e-3)
+
+
+@pytest.mark.parametrize("include_current", [True, False])
+def test_n_runs_counts_the_runs_simulated(monkeypatch, include_current):
+    # Count the runs handed to the batch engine: n_runs must be that count (members met
+    # again come from the cache and are not counted).
+    import rovctl.criteria as criteria
+
+    counted = []
+    run_part = criteria._run_part
+
+    def counting(spec, x0, params, settings):
+        counted.append(len(next(iter(x0.values()))))
+        return run_part(spec, x0, params, settings)
+
+    monkeypatch.setattr(criteria, "_run_part", counting)
+    res = _tune(generations=2, include_current=include_current)
+    assert res.n_runs == sum(counted)
+    # three generations of 6 members x 6 scenarios, the validation of the tuned and the
+    # baseline gains (2 x 6), and at most one baseline evaluation on the tuning scenarios
+    population = sum(h["evaluated"] for h in res.history) * 6
+    assert [h["evaluated"] for h in res.history] == [6, 6, 6]
+    assert population + 12 <= res.n_runs <= population + 12 + 6
+
+
+def test_nonfinite_values_rank_by_the_share_of_failing_scenarios():
+    # A member whose worst case is infinite (a scenario never settled) ranks below every
+    # finite violation, and among such members fewer failing scenarios rank better: the
+    # documented 1e6 (1 + share violating) and, for the objective, 1e30 (1 + share).
+    from rovctl.criteria import NONFINITE_VIOLATION, PENALTY, Context, _constraint, _metric
+
+    obj = _metric("itae", "objective", bounds=False)
+    con = _constraint("settle<=5")
+    ctx = Context(None, None, [], (), {}, [obj, con.metric], obj, [con], None, {})
+    inf = np.inf
+    one = ctx.summarize(
+        {"itae_e1": np.array([1.0, 2.0, 3.0, 4.0]), "settle_e1": np.array([1.0, 6.0, 2.0, inf])}
+    )
+    three = ctx.summarize(
+        {"itae_e1": np.array([1.0, inf, 3.0, inf]), "settle_e1": np.array([inf, 6.0, inf, inf])}
+    )
+    finite = ctx.summarize(
+        {"itae_e1": np.array([1.0, 2.0, 3.0, 4.0]), "settle_e1": np.array([1.0, 9.0, 2.0, 3.0])}
+    )
+    # scenarios violating settle <= 5: two of four (6 and inf), all four
+    assert one["violation"] == NONFINITE_VIOLATION * 1.5
+    assert three["violation"] == NONFINITE_VIOLATION * 2.0
+    assert finite["violation"] == pytest.approx((9.0 - 5.0) / 5.0)
+    assert not one["feasible"] and one["constraints"]["settle_e1<=5"] == inf
+    assert one["energy"] == 4.0 and three["energy"] == PENALTY * 1.5
 
 
 def test_constraint_active_and_respected():
