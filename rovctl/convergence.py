@@ -45,7 +45,11 @@ The gauge, step by step:
    transient is not over, the tail is shorter than it, and the answer is
    "undetermined". (Two accelerating quarters are one kind: the sampling bends the later
    one.) Exponents are read from the tail's first quarter, the farther from the floor.
-4. **The decision**: :math:`\kappa > \max(3\,\mathrm{se}, 0.02)` is polynomial;
+4. **The decision**: :math:`\kappa > \max(3\,\mathrm{se}, 0.02)` is polynomial, *if*
+   the gaps keep growing to the end (over the tail's last third of crossings the slope,
+   plus three standard errors, is at least half of :math:`\kappa`: a fast exponential
+   giving way to a slower one late in the record grows the gaps over the tail too, then
+   spaces the last crossings evenly again);
    :math:`\kappa < -\max(3\,\mathrm{se}, 0.02)` is finite time, *if* the envelope also
    reaches the floor and stays there for the last 10 % of the record, no later than the
    accelerating decay puts its zero, and, if the signal crosses zero above the floor, it
@@ -109,8 +113,8 @@ class ConvergenceResult:
         The same as a code, for programs: ``'exponential'``, ``'polynomial'``,
         ``'finite_time'``, ``'finite_time_unresolved'``, ``'no_decay'``,
         ``'band_floor'``, ``'too_short'``, ``'zero_signal'``, ``'too_few_decades'``,
-        ``'too_few_crossings'``, ``'ambiguous_trend'``, ``'no_floor'``,
-        ``'floor_time_mismatch'``.
+        ``'too_few_crossings'``, ``'tail_unsettled'``, ``'ambiguous_trend'``,
+        ``'no_floor'``, ``'floor_time_mismatch'``.
     details : dict
         Numbers behind the decision: decades of decay, level step, gap slope
         ``kappa`` per decade and its standard error, crossings used, ...
@@ -548,6 +552,22 @@ def _from_levels(ctx: _Context, nlev: int, details: dict) -> ConvergenceResult:
         extrap = float(tc[stop] + g_last / (-kappa * math.log(10.0)))
         return _finite_time(ctx, result, kappa, k_exp, extrap, details)
     if kappa > sig:
+        # Growing gaps of a polynomial grow geometrically to the end: log(gap) rises on a
+        # straight line in the decade. A decay that slowed down within the record (a fast
+        # exponential giving way to a slower one) shows growing gaps over the tail too,
+        # but their growth stops: the last crossings are evenly spaced again.
+        n_end = max(4, xt.size // 3)
+        k_end, se_end = _wfit(xt[-n_end:], yt[-n_end:], wt[-n_end:])
+        details |= {"kappa_end": k_end, "kappa_end_se": se_end}
+        if k_end + 3.0 * se_end < 0.5 * kappa:
+            return result(
+                "undetermined",
+                "tail_unsettled",
+                f"the time per decade grows over the tail (kappa = {kappa:.2f}/decade) but "
+                f"stops growing over its last {n_end} crossings (kappa = {k_end:.2f} ± "
+                f"{se_end:.2f}): the decay slowed down within the record, too late to tell "
+                "a polynomial tail from a slower exponential",
+            )
         p = 1.0 / k_exp
         return result(
             "polynomial",

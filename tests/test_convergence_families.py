@@ -122,6 +122,29 @@ def test_transients_into_exponential_tails(x_of_t, rate):
         assert r.rate == pytest.approx(rate, rel=0.02)
 
 
+@pytest.mark.parametrize(
+    "T,b,rates",
+    list(
+        itertools.product(
+            [30.0, 60.0, 100.0, 200.0, 400.0],
+            [1e-2, 1e-4, 1e-6, 1e-8],
+            [(1.0, 0.1), (1.0, 0.3), (2.0, 0.5), (5.0, 1.0)],
+        )
+    ),
+)
+def test_two_exponentials_are_never_another_kind(T, b, rates):
+    # e^-l1 t + b e^-l2 t (l1 > l2): exponential whichever term the record ends on. A slow
+    # term that takes over late bends the gaps upwards, and the gauge once called five of
+    # these 80 "polynomial"; it may say "undetermined", or "exponential" at one of the two
+    # rates.
+    l1, l2 = rates
+    t = np.arange(0.0, T, 1e-2)
+    r = classify_convergence(t, np.exp(-l1 * t) + b * np.exp(-l2 * t))
+    assert r.kind in ("exponential", "undetermined"), r.evidence
+    if r.kind == "exponential":
+        assert min(abs(r.rate / l1 - 1.0), abs(r.rate / l2 - 1.0)) < 0.02, r.rate
+
+
 def test_plateau_then_drop_is_not_finite_time():
     # a logistic step down, 1 / (1 + e^(5 (t - 5))): a plateau, then e^-5t
     t = np.arange(0.0, 20.0 + DT / 2, DT)
