@@ -67,11 +67,10 @@ SEARCH = {
     },
 }
 
+DESIGNS = list(SEARCH)
 if FULL:
-    DESIGNS = list(SEARCH)
     RUN = dict(t_final=20.0, dt=2e-3, scenarios=40, validation=100, generations=20, popsize=12)
 else:
-    DESIGNS = ["ntsmc1"]
     RUN = dict(t_final=10.0, dt=5e-3, scenarios=8, validation=16, generations=4, popsize=8)
 
 RANGES = mismatch_ranges(0.2)  # plant.a1, plant.a2, plant.b: nominal x (0.8 ... 1.2)
@@ -99,10 +98,9 @@ for design in DESIGNS:
     # (raised by 1e-9 relative so that printing the limits cannot put them below the values)
     t_settle = nominal["constraints"]["settle_e1<=1e+09"] * (1 + 1e-9)
     isv_max = on_draws["constraints"]["isv<=1e+09"] * (1 + 1e-9)
-    problems = {
-        "isv+settle": [f"isv<={isv_max:.12g}", f"settle<={t_settle:.12g}"],
-        "isv": [f"isv<={isv_max:.12g}"],
-    }
+    problems = {"isv+settle": [f"isv<={isv_max:.12g}", f"settle<={t_settle:.12g}"]}
+    if FULL or design == "ntsmc1":  # the small run: the second problem for NTSMC1 only
+        problems["isv"] = [f"isv<={isv_max:.12g}"]
     for problem, constraints in problems.items():
         res = rovctl.tune(
             design,

@@ -21,8 +21,9 @@ import numpy as np
 
 
 def _sign_scalar(v: float) -> int:
-    # Definition 3.1: sgn(0) = 0.
-    return (v > 0.0) - (v < 0.0)
+    # Definition 3.1: sgn(0) = 0. int(): a NumPy scalar's comparisons give numpy.bool_,
+    # which does not subtract.
+    return int(v > 0.0) - int(v < 0.0)
 
 
 SCALAR = SimpleNamespace(name="scalar", sin=math.sin, cos=math.cos, sign=_sign_scalar)

@@ -67,7 +67,8 @@ class Block(ct.NonlinearIOSystem):
     (output name -> state index) names outputs that are copies of a state: where the loop
     plan needs only those before the block's inputs are known, it reads them from the
     state instead of calling the output kernel (a test checks each map against the
-    equations).
+    equations). With ``dt`` given the block is discrete-time and ``dynamics`` is its
+    update, ``x[k+1] = dynamics(t[k], x[k], u[k], ...)``, as in python-control.
 
     Users do not build a ``Block`` directly; the factories (:func:`rovctl.rov_pitch_plant`,
     :func:`rovctl.ntsmc1`, ...) do.
@@ -90,6 +91,7 @@ class Block(ct.NonlinearIOSystem):
         param_aliases: Mapping[str, str] | None = None,
         design: object | None = None,
         state_outputs: Mapping[str, int] | None = None,
+        dt: float | None = None,
     ) -> None:
         if step is not None and dynamics is None and output is None:
             # Both from the one kernel: ``step(t, x, u, p, m) -> (dx, y)``.
@@ -141,6 +143,7 @@ class Block(ct.NonlinearIOSystem):
             outputs=list(outputs),
             states=list(states) if nstates else None,
             name=name,
+            **({} if dt is None else {"dt": dt}),
         )
         self._checked = dict(self.params)
 

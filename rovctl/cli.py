@@ -305,7 +305,12 @@ def _parse_vary(text: str):
         parts = value.split(":")
         if len(parts) != 2:
             raise ValueError(f"--vary {name}: a range is LOW:HIGH, got {value!r}")
-        lo, hi = _parse_floats(",".join(parts), f"--vary {name}")
+        try:
+            lo, hi = (float(v) for v in parts)
+        except ValueError:
+            raise ValueError(
+                f"--vary {name}: LOW and HIGH must be numbers, got {value!r}"
+            ) from None
         return name, (lo, hi)
     return name, _parse_floats(value, f"--vary {name}")
 
@@ -351,7 +356,12 @@ def _parse_range(text: str) -> tuple[str, tuple[float, float]]:
     parts = value.split(":")
     if not sep or not name.strip() or len(parts) != 2:
         raise ValueError(f"--range must look like NAME=LOW:HIGH, got {text!r}")
-    lo, hi = _parse_floats(",".join(parts), f"--range {name.strip()}")
+    try:
+        lo, hi = (float(v) for v in parts)
+    except ValueError:
+        raise ValueError(
+            f"--range {name.strip()}: LOW and HIGH must be numbers, got {value!r}"
+        ) from None
     return name.strip(), (lo, hi)
 
 
@@ -404,6 +414,8 @@ def _cmd_tune(args) -> int:
             from .designs import CONTROLLER_RANGES
 
             ranges = dict(CONTROLLER_RANGES)
+        if not 0.0 <= args.mismatch < 1.0:
+            raise ValueError(f"--mismatch must lie in [0, 1) (0.2: +-20 %), got {args.mismatch!r}")
         ranges.update(mismatch_ranges(args.mismatch))
     params = dict(_parse_param(p) for p in args.param)
     res = tune(

@@ -30,6 +30,8 @@ import control as ct
 import numpy as np
 
 from . import validation as V
+from .backend import SCALAR
+from .block import Block
 
 __all__ = [
     "actuator_lag",
@@ -83,34 +85,49 @@ def saturation(
     [-2.0, 1.5, 2.0]
     """
     u_max = V.positive("u_max", u_max)
-    return _static(lambda u, lim: np.clip(u, -lim, lim), "u_max", u_max, input, output, name)
+    return _static(_clip, "u_max", u_max, input, output, name)
 
 
-_CHECKED: dict = {}  # (name, id) -> a per-run array found valid (held: its id stays unique)
+def _clip(v, lim, m):
+    """Return ``clip(v, -lim, lim)`` for backend ``m`` (floats stay Python floats)."""
+    return min(max(v, -lim), lim) if m is SCALAR else np.clip(v, -lim, lim)
 
 
-def _checked(check, name: str, value):
-    """Return a parameter checked by ``check`` (an array of per-run values: at its extremes)."""
-    if isinstance(value, np.ndarray) and value.ndim:
-        key = (name, id(value))
-        if _CHECKED.get(key) is not value:
-            check(name, float(np.min(value)))
-            check(name, float(np.max(value)))
-            if len(_CHECKED) > 64:
-                _CHECKED.clear()
-            _CHECKED[key] = value
-        return value
-    return check(name, value)
+def _round(v, m):
+    """Return ``v`` rounded to the nearest integer, halves to even, for backend ``m``."""
+    return float(round(v)) if m is SCALAR else np.round(v)
+
+
+def _validator(check, param: str):
+    """Return a block validator applying ``check(param, value)`` to the one parameter.
+
+    The loop plan calls it where the parameters are resolved (per-run arrays at their
+    extremes), python-control's path once per simulation: never in the step.
+    """
+
+    def validate(p) -> None:
+        check(param, p[param])
+
+    return validate
 
 
 def _static(fn, param: str, value: float, input: str, output: str, name: str):
-    """Return a static one-signal block ``y = fn(u, params[param])`` (parameter > 0)."""
+    """Return a static one-signal block ``y = fn(u, params[param], m)`` (parameter > 0)."""
     input, output = _names(input, output)
 
-    def out(t, x, u, p):
-        return fn(np.asarray(u, dtype=float), _checked(V.positive, param, p[param]))
+    def out(t, x, u, p, m):
+        return [fn(u[0], p[param], m)]
 
-    return ct.nlsys(None, out, inputs=[input], outputs=[output], params={param: value}, name=name)
+    return Block(
+        None,
+        out,
+        params={param: value},
+        inputs=[input],
+        outputs=[output],
+        states=[],
+        name=name,
+        validator=_validator(V.positive, param),
+    )
 
 
 def quantizer(
@@ -145,7 +162,7 @@ def quantizer(
     0.12
     """
     step = V.positive("step", step)
-    return _static(lambda u, q: q * np.round(u / q), "q_step", step, input, output, name)
+    return _static(lambda u, q, m: q * _round(u / q, m), "q_step", step, input, output, name)
 
 
 def actuator_lag(
@@ -175,17 +192,18 @@ def actuator_lag(
     tau = V.positive("tau", tau)
     input, output = _names(input, output)
 
-    def upd(t, x, u, p):
-        return (np.asarray(u) - np.asarray(x)) / _checked(V.positive, "tau_a", p["tau_a"])
+    def dynamics(t, x, u, p, m):
+        return [(u[0] - x[0]) / p["tau_a"]]
 
-    return ct.nlsys(
-        upd,
-        lambda t, x, u, p: x,
+    return Block(
+        dynamics,
+        None,  # the output is the state
+        params={"tau_a": tau},
         inputs=[input],
         outputs=[output],
         states=["y"],
-        params={"tau_a": tau},
         name=name,
+        validator=_validator(V.positive, "tau_a"),
     )
 
 
@@ -222,19 +240,20 @@ def rate_limiter(
     Ts = V.positive("Ts", Ts)
     input, output = _names(input, output)
 
-    def out(t, x, u, p):
-        lim = _checked(V.positive, "rate", p["rate"]) * Ts
-        return np.asarray(x) + np.clip(np.asarray(u) - np.asarray(x), -lim, lim)
+    def out(t, x, u, p, m):
+        lim = p["rate"] * Ts
+        return [x[0] + _clip(u[0] - x[0], lim, m)]
 
-    return ct.nlsys(
+    return Block(
+        out,  # the update: the new output is the next state
         out,
-        out,
+        params={"rate": rate},
         inputs=[input],
         outputs=[output],
         states=["y_prev"],
-        params={"rate": rate},
-        dt=Ts,
         name=name,
+        validator=_validator(V.positive, "rate"),
+        dt=Ts,
     )
 
 
@@ -268,18 +287,23 @@ def sample_delay(
     Ts = V.positive("Ts", Ts)
     input, output = _names(input, output)
 
-    def upd(t, x, u, p):
-        x = np.asarray(x, dtype=float)  # shape (n,) or, in a batch, (n, n_runs)
-        return np.concatenate([np.asarray(u, dtype=float)[:1], x[:-1]])
+    def upd(t, x, u, p, m):
+        return [u[0], *x[:-1]]
 
-    return ct.nlsys(
+    def out(t, x, u, p, m):
+        return [x[-1]]
+
+    return Block(
         upd,
-        lambda t, x, u, p: np.asarray(x, dtype=float)[-1:],
+        out,
+        params={},
         inputs=[input],
         outputs=[output],
         states=[f"z{i + 1}" for i in range(n)],
-        dt=Ts,
         name=name,
+        depends={output: ()},
+        state_outputs={output: n - 1},
+        dt=Ts,
     )
 
 
@@ -350,17 +374,18 @@ def sensor_noise(
                 seq.append(prev)
         return seq[k]
 
-    def out(t, x, u, p):
+    def out(t, x, u, p, m):
         k = max(0, round(float(t) / Ts))
-        std = _checked(V.nonnegative, "noise_std", p["noise_std"])
-        return np.asarray(u, dtype=float) + std * unit(k)
+        return [u[0] + p["noise_std"] * float(unit(k))]
 
-    return ct.nlsys(
+    return Block(
         None,
         out,
+        params={"noise_std": std},
         inputs=[input],
         outputs=[output],
-        params={"noise_std": std},
-        dt=Ts,
+        states=[],
         name=name,
+        validator=_validator(V.nonnegative, "noise_std"),
+        dt=Ts,
     )

@@ -87,7 +87,8 @@ def reference(
     outputs = signal_names("outputs", outputs, ["theta_d", "q_d", "qdot_d"])
 
     def output(t, x, u, p, m):
-        return [theta_d(t), q_d(t), qdot_d(t)]
+        # float(): a user's function may return a NumPy scalar (np.sin)
+        return [float(theta_d(t)), float(q_d(t)), float(qdot_d(t))]
 
     return Block(
         None,
@@ -237,7 +238,7 @@ def time_disturbance(
     outputs = signal_names("outputs", outputs, ["d"])
 
     def output(t, x, u, p, m):
-        return [fun(t)]
+        return [float(fun(t))]  # a user's function may return a NumPy scalar (np.sin)
 
     return Block(
         None,

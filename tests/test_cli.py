@@ -77,6 +77,10 @@ def test_simulate_json_and_params(capsys):
         (["simulate", "ntsmc1", "--x0", "1"], "--x0 must give 2 values"),
         (["simulate", "ntsmc1", "--t-final", "nan"], "t_final"),
         (["reproduce", "table-9"], "invalid choice"),
+        (["tune", "ntsmc1", "--vary", "controller.k=a:b"], "--vary controller.k: LOW and HIGH"),
+        (["tune", "ntsmc1", "--vary", "controller.k=1:5", "--mismatch", "1.5"], "--mismatch"),
+        (["audit", "ntsmc1", "--runs", "2", "--seed", "0", "--range", "plant_q=x:1"], "--range"),
+        (["sweep", "ntsmc1", "--vary", "controller.k=1:b"], "LOW and HIGH must be numbers"),
     ],
 )
 def test_bad_input_one_line_exit_2(capsys, argv, needle):

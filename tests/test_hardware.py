@@ -123,3 +123,31 @@ def test_sampled_loop_with_saturation_delay_and_noise(quiet):
     assert 0.5e-3 < np.std(noise) < 1.5e-3
     # still tracking: the error falls from 4 rad
     assert abs(out["e1"][-1]) < 0.5
+
+
+@pytest.mark.parametrize(
+    "block,key,bad",
+    [
+        (lambda: saturation(2.0), "u_max", -1.0),
+        (lambda: quantizer(0.01), "q_step", 0.0),
+        (lambda: actuator_lag(0.05), "tau_a", -0.05),
+        (lambda: rate_limiter(5.0, TS), "rate", 0.0),
+        (lambda: sensor_noise(0.01, TS), "noise_std", -0.01),
+    ],
+)
+def test_bad_parameter_refused_on_python_controls_path(block, key, bad):
+    # the blocks validate where python-control sets the parameters (once per simulation)
+    with pytest.raises(ValueError, match=key):
+        _run(block(), np.zeros_like(T), params={key: bad})
+
+
+def test_bad_per_run_parameters_refused_before_a_batch_runs(quiet):
+    # per-run values of a hardware block inside a sampled loop: the loop plan's
+    # validators refuse the bad one, naming it, before any step
+    plant = rovctl.rov_pitch_plant(0.6, 3.0, 2.0, x0=THESIS_X0)
+    loop = sampled_loop(rovctl.ntsmc1(), plant, TS, u_max=5.0, actuator_tau=0.03)
+    for key, values in (("u_max", [5.0, -1.0]), ("tau_a", [0.03, 0.0])):
+        with pytest.raises(ValueError, match=key):
+            rovctl.simulate_batch(loop, 0.1, params={key: values}, metrics_only=True)
+    ok = rovctl.simulate_batch(loop, 0.1, params={"u_max": [5.0, 1.0]}, metrics_only=True)
+    assert ok.finite.all()

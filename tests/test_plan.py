@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 import rovctl
+from rovctl import hardware
 from rovctl.feedthrough import probe_feedthrough
 from rovctl.observer_cases import case_observer, observer_test_input
 from rovctl.plan import LoopPlan, loop_plan
@@ -47,6 +48,12 @@ def _factories():
             "case_observer": case_observer("super_twisting_theorem_gains"),
             "sig_half": sig_half_system(),
             "sta": super_twisting_error_system(),
+            "saturation": hardware.saturation(2.0),
+            "quantizer": hardware.quantizer(0.01),
+            "actuator_lag": hardware.actuator_lag(0.05),
+            "rate_limiter": hardware.rate_limiter(5.0, 0.01),
+            "sample_delay": hardware.sample_delay(3, 0.01),
+            "sensor_noise": hardware.sensor_noise(0.01, 0.01),
         }
 
 
@@ -75,6 +82,9 @@ def test_declared_state_outputs_and_step_kernels_agree_with_the_equations(name, 
         u = rng.uniform(-2.0, 2.0, block.ninputs).tolist()
         t = float(rng.uniform(0.0, 3.0))
         y = block.kernel_output(t, x, u, p, SCALAR)
+        # the scalar backend works on Python numbers: a NumPy scalar breaks sgn (Def. 3.1)
+        # in the blocks downstream
+        assert not any(isinstance(v, np.generic) for v in y), f"{name}: {y}"
         for k, j in block.state_outputs.items():
             assert y[k] == x[j], f"{name}: output {k} is not state {j}"
         if block.kernel_step is not None and block.nstates:

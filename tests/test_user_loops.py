@@ -213,3 +213,25 @@ def test_audit_of_a_loop_without_a_rovctl_controller_says_so():
         loop = user_plant_ntsmc1_loop()
     with pytest.raises(ValueError, match="ranges: give the draws"):
         rovctl.audit.audit(loop, 2, 0)
+
+
+def test_user_signal_functions_returning_numpy_scalars(quiet):
+    # rovctl.reference(np.sin) and a disturbance written with np.sin return NumPy scalars;
+    # the scalar path of simulate once crashed on them in sgn (numpy.bool_ does not
+    # subtract). Both engines must run them and agree.
+    loop = rovctl.tracking_loop(
+        rovctl.ntsmc2(),
+        reference=rovctl.reference(np.sin),
+        disturbance=rovctl.time_disturbance(lambda t: 0.1 * np.sin(3.0 * t)),
+    )
+    x0 = {"plant_theta": 1.0, "plant_q": 0.0}
+    one = rovctl.simulate(loop, 1.0, x0=x0, dt=1e-2)
+    batch = rovctl.simulate_batch(loop, 1.0, x0=x0, dt=1e-2, outputs=["e1", "u"])
+    for k, name in enumerate(["e1", "u"]):
+        row = one.outputs[one.output_labels.index(name)]
+        np.testing.assert_allclose(batch.outputs[0, k], row, rtol=1e-12, atol=1e-12)
+    # the reference is sin t exactly: e1 = theta - sin t
+    theta = one.outputs[one.output_labels.index("theta")]
+    np.testing.assert_allclose(
+        one.outputs[one.output_labels.index("e1")], theta - np.sin(one.time)
+    )
