@@ -1,28 +1,29 @@
 """
-Robust retuning of NTSMC1 under model mismatch
-==============================================
+Robust retuning of the thesis designs under model mismatch
+==========================================================
 
-The thesis picks its gains by hand (eq. 5.1: k = 1, eta1 = 0.3, alpha1 = alpha3 = 0.6)
-for the nominal plant. Here :func:`rovctl.tune` searches NTSMC1's gains for the smallest
-worst-case ITAE of e1 when the plant's a1, a2 and b are off by up to +-20 % (the
-controller keeps the nominal model). Two problems:
+The thesis picks its gains by hand (eq. 5.1: NTSMC1 k = 1, eta1 = 0.3, alpha1 = alpha3
+= 0.6, ...) for the nominal plant. Here :func:`rovctl.tune` searches each design's gains
+for the smallest worst-case ITAE of e1 when the plant's a1, a2 and b are off by up to
++-20 % (the controller keeps the nominal model), under the issue's constraints: ISV no
+larger than the thesis gains' own worst-case ISV on the same scenarios, **and** e1
+settled into +-0.01 rad no later than the thesis gains settle on the nominal plant. For
+NTSMC1 also the ISV cap alone (the thesis gains meet it, so that problem is feasible).
 
-1. as the issue states it: ISV no larger than the thesis gains' own worst-case ISV on
-   the same scenarios, **and** e1 settled into +-0.01 rad no later than the thesis gains
-   settle on the nominal plant;
-2. the ISV cap alone (the thesis gains meet it, so the problem is feasible).
-
-What it finds: the first problem is infeasible (gains that settle in time need more
-control energy than the thesis's, which do not settle at all in the worst case), and is
-reported as such with the least-violating gains; in the second, no gains beat the
-thesis's worst-case ITAE at their ISV within the search budget (the search starts from
-the thesis gains, ``include_current=True``).
+What it finds, in this small run (10 s horizon, 10 ms step, 8 scenarios, 3 generations
+of 6 members): the issue's problem is infeasible for every design (gains that settle in
+time need more control energy than the thesis's, which do not settle at all in the worst
+case), and is reported as such with the least-violating gains; with the ISV cap alone
+the search, which starts from the thesis gains (``include_current=True``), keeps them.
+The validation set shows what it is for: the thesis gains meet the ISV cap on the 8
+tuning draws by construction and exceed it on the 16 validation draws.
 
 Each generation of the differential evolution is one batch of ``popsize x scenarios``
 runs; the tuned gains and the thesis's are then compared on a fresh validation set.
-This gallery run is small (NTSMC1 only, 10 s horizon, 5 ms step, 8 scenarios) so that
-it builds in seconds; the docs page :doc:`/tuning` has larger runs (NTSMC1, NTSMC2)
-(``ROVCTL_TUNE_FULL=1 python examples/plot_tuning.py`` runs this script at that size).
+The docs page :doc:`/tuning` has the runs at the thesis's 20 s horizon, 2 ms step, 40
+scenarios, 20 generations of 12, for all four designs and both problems
+(``ROVCTL_TUNE_FULL=1 python examples/plot_tuning.py`` runs this script at that size);
+there the ISV cap alone gives NTSMC2 a 5.7 times smaller worst-case ITAE.
 """
 
 import os
@@ -71,7 +72,7 @@ DESIGNS = list(SEARCH)
 if FULL:
     RUN = dict(t_final=20.0, dt=2e-3, scenarios=40, validation=100, generations=20, popsize=12)
 else:
-    RUN = dict(t_final=10.0, dt=5e-3, scenarios=8, validation=16, generations=4, popsize=8)
+    RUN = dict(t_final=10.0, dt=1e-2, scenarios=8, validation=16, generations=3, popsize=6)
 
 RANGES = mismatch_ranges(0.2)  # plant.a1, plant.a2, plant.b: nominal x (0.8 ... 1.2)
 common = dict(t_final=RUN["t_final"], dt=RUN["dt"], tol=TOL)
