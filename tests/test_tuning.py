@@ -311,3 +311,42 @@ def test_cli_tune(capsys, tmp_path):
         assert main([*base, *bad]) == 2
         err = capsys.readouterr().err
         assert msg in err and err.count("\n") == 1, err
+
+
+def test_design_split_over_a_process_pool_and_dask_equals_serial(quiet):
+    # The scenarios of each generation split over workers (a process pool, a
+    # dask.distributed cluster): the same gains, history and validation as serially.
+    from concurrent.futures import ProcessPoolExecutor
+
+    from distributed import Client, LocalCluster
+
+    kw = dict(
+        objective="itae",
+        constraints=["isv<=5000"],
+        scenarios=4,
+        validation=4,
+        seed=5,
+        generations=2,
+        popsize=5,
+        t_final=1.0,
+        dt=1e-2,
+        progress=False,
+    )
+    vary = {"controller.k": (0.5, 3.0), "controller.eta1": (0.1, 1.0)}
+    serial = rovctl.tune("ntsmc1", vary, **kw)
+    with ProcessPoolExecutor(max_workers=2) as pool:
+        split = rovctl.tune("ntsmc1", vary, executor=pool, parts=2, **kw)
+    with (
+        LocalCluster(
+            n_workers=1, threads_per_worker=1, processes=False, dashboard_address=None
+        ) as cluster,
+        Client(cluster) as client,
+    ):
+        on_dask = rovctl.tune("ntsmc1", vary, executor=client.get_executor(), parts=2, **kw)
+    for res in (split, on_dask):
+        assert res.gains == serial.gains
+        assert res.validation == serial.validation
+        assert [h["best_objective"] for h in res.history] == [
+            h["best_objective"] for h in serial.history
+        ]
+        assert res.meta["parts"] == 2
