@@ -604,7 +604,13 @@ def build_parser() -> argparse.ArgumentParser:
     t.add_argument("--tol", type=float, default=1e-3, help="settling band (default 1e-3)")
     t.add_argument("--t-final", type=float, help="horizon, s (default 20)")
     t.add_argument("--dt", type=float, help="step, s (default 1e-3)")
-    t.add_argument("--executor", choices=("serial", "process", "dask-local"), default="serial")
+    t.add_argument(
+        "--executor",
+        choices=("process", "serial", "dask-local"),
+        default="process",
+        help="where each generation's scenarios run (default process: a pool of one worker "
+        "per core, as for sweep; the result does not depend on it)",
+    )
     t.add_argument("--format", choices=("text", "json"), default="text")
     t.add_argument("--plots", metavar="DIR", help="write the convergence plot PNG into DIR")
     t.add_argument("--quiet", action="store_true", help="no progress bar on stderr")
