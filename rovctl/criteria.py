@@ -28,6 +28,7 @@ from .batch import AUTO, check_settings, run_batch
 
 __all__ = [
     "BOUND_KEYS",
+    "FINITE_VIOLATION_MAX",
     "METRICS",
     "NONFINITE_VIOLATION",
     "PENALTY",
@@ -71,10 +72,16 @@ fewer failing scenarios rank better; the reported values stay ``inf``."""
 
 NONFINITE_VIOLATION = 1e6
 """Relative violation of a constraint whose value (worst case or quantile) is infinite or
-NaN: ``NONFINITE_VIOLATION x (1 + share of scenarios that violate it)``. It ranks such a
-member below one with a finite violation, and, among such members, the one with fewer
-violating scenarios first, so that the search is not blind before a first member settles
-in every scenario."""
+NaN: ``NONFINITE_VIOLATION x (1 + share of scenarios that violate it)``. A finite relative
+violation counts at most :data:`FINITE_VIOLATION_MAX`, so such a member ranks below any
+member whose violations are all finite (for fewer than 1000 constraints), and, among
+such members, the one with fewer violating scenarios first: the search is not blind
+before a first member settles in every scenario."""
+
+FINITE_VIOLATION_MAX = 1e3
+"""Largest relative violation a finite constraint value counts (a value 1000 times its
+limit); see :data:`NONFINITE_VIOLATION`. The two scales stay far enough apart for a sum
+of violations to keep the finite terms' ties exact."""
 
 _ERROR_METRICS = {"iae": "IAE", "itae": "ITAE", "ise": "ISE"}
 _CONTROL_METRICS = ("isv", "tv", "peak_u")
@@ -545,9 +552,11 @@ class Evaluator:
         tuned = [(i, key) for i, key in tuned if key is not None]
         drawn = [(v, ctx.bound_key(name)) for name, v in self.scen.items()]
         drawn = [(v, key) for v, key in drawn if key is not None]
+        parts = self._run(_initial_part, X)
         with warnings.catch_warnings():
+            # the candidate gains' theorem conditions, for every member and scenario
             warnings.simplefilter("ignore")
-            for idx, E in self._run(_initial_part, X):
+            for idx, E in parts:
                 E = E.reshape(3, P, idx.size)
                 for p in range(P):
                     for jj, j in enumerate(idx):
@@ -633,7 +642,9 @@ class Context:
             cons[c.text] = v
             scale = max(abs(c.limit), 1e-12)
             gi = (v - c.limit) / scale if worse_up else (c.limit - v) / scale
-            if not math.isfinite(gi):
+            if math.isfinite(gi):
+                gi = min(gi, FINITE_VIOLATION_MAX)
+            else:
                 with np.errstate(invalid="ignore"):
                     bad = ~np.isfinite(cv) | ((cv > c.limit) if worse_up else (cv < c.limit))
                 gi = NONFINITE_VIOLATION * (1.0 + float(bad.mean()))

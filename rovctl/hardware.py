@@ -95,7 +95,7 @@ def _clip(v, lim, m):
 
 def _round(v, m):
     """Return ``v`` rounded to the nearest integer, halves to even, for backend ``m``."""
-    return float(round(v)) if m is SCALAR else np.round(v)
+    return float(np.round(v)) if m is SCALAR else np.round(v)  # NaN stays NaN
 
 
 def _validator(check, param: str):

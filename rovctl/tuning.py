@@ -40,6 +40,7 @@ from . import validation as V
 from .batch import AUTO
 from .criteria import (
     BOUND_KEYS,
+    FINITE_VIOLATION_MAX,
     METRICS,
     NONFINITE_VIOLATION,
     PENALTY,
@@ -63,6 +64,7 @@ from .sweep import check_picklable, make_executor
 
 __all__ = [
     "BOUND_KEYS",
+    "FINITE_VIOLATION_MAX",
     "METRICS",
     "NONFINITE_VIOLATION",
     "PENALTY",
@@ -118,8 +120,10 @@ class TuneResult(Exportable):
     message : str
         What happened: the optimiser's message, or why the result is infeasible.
     n_runs : int
-        Closed-loop runs simulated (populations, the baseline where it was not in the
-        initial population, validation); a member met again is not simulated again.
+        Closed-loop runs simulated: the populations, the baseline gains on the tuning
+        scenarios (SciPy's scaling of the initial population moves a seeded member by a
+        rounding step, so the baseline is simulated at its exact gains), and the
+        validation; a member met again comes from the cache and is not simulated again.
     elapsed_s : float
         Wall time, s.
     meta : dict

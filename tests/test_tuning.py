@@ -135,8 +135,16 @@ def test_n_runs_counts_the_runs_simulated(monkeypatch, include_current):
 def test_nonfinite_values_rank_by_the_share_of_failing_scenarios():
     # A member whose worst case is infinite (a scenario never settled) ranks below every
     # finite violation, and among such members fewer failing scenarios rank better: the
-    # documented 1e6 (1 + share violating) and, for the objective, 1e30 (1 + share).
-    from rovctl.criteria import NONFINITE_VIOLATION, PENALTY, Context, _constraint, _metric
+    # documented 1e6 (1 + share violating), a finite violation at most 1e3, and for the
+    # objective 1e30 (1 + share).
+    from rovctl.criteria import (
+        FINITE_VIOLATION_MAX,
+        NONFINITE_VIOLATION,
+        PENALTY,
+        Context,
+        _constraint,
+        _metric,
+    )
 
     obj = _metric("itae", "objective", bounds=False)
     con = _constraint("settle<=5")
@@ -157,6 +165,17 @@ def test_nonfinite_values_rank_by_the_share_of_failing_scenarios():
     assert finite["violation"] == pytest.approx((9.0 - 5.0) / 5.0)
     assert not one["feasible"] and one["constraints"]["settle_e1<=5"] == inf
     assert one["energy"] == 4.0 and three["energy"] == PENALTY * 1.5
+    # a huge finite violation (limit 1e-3, value 5e3: 5e6 relative) counts 1e3 and still
+    # ranks above a non-finite one; a smaller one counts as it is
+    isv = _constraint("isv<=1e-3")
+    tight = Context(None, None, [], (), {}, [obj, isv.metric], obj, [isv], None, {})
+    vals = {"itae_e1": np.ones(2)}
+    huge = tight.summarize({**vals, "isv": np.array([1.0, 5000.0])})
+    never = tight.summarize({**vals, "isv": np.array([1.0, inf])})
+    assert huge["violation"] == FINITE_VIOLATION_MAX == 1e3
+    assert huge["violation"] < never["violation"] == NONFINITE_VIOLATION * 2.0  # both violate
+    small = tight.summarize({**vals, "isv": np.array([0.1, 0.5])})["violation"]
+    assert small == pytest.approx((0.5 - 1e-3) / 1e-3)
 
 
 def test_constraint_active_and_respected():
