@@ -305,14 +305,17 @@ def _parse_vary(text: str):
         parts = value.split(":")
         if len(parts) != 2:
             raise ValueError(f"--vary {name}: a range is LOW:HIGH, got {value!r}")
-        try:
-            lo, hi = (float(v) for v in parts)
-        except ValueError:
-            raise ValueError(
-                f"--vary {name}: LOW and HIGH must be numbers, got {value!r}"
-            ) from None
-        return name, (lo, hi)
+        return name, _low_high(parts, value, f"--vary {name}")
     return name, _parse_floats(value, f"--vary {name}")
+
+
+def _low_high(parts: list[str], value: str, what: str) -> tuple[float, float]:
+    """Return ``(LOW, HIGH)`` of ``LOW:HIGH`` split into `parts`; errors name `what`."""
+    try:
+        lo, hi = (float(v) for v in parts)
+    except ValueError:
+        raise ValueError(f"{what}: LOW and HIGH must be numbers, got {value!r}") from None
+    return lo, hi
 
 
 def _cmd_sweep(args) -> int:
@@ -356,13 +359,7 @@ def _parse_range(text: str) -> tuple[str, tuple[float, float]]:
     parts = value.split(":")
     if not sep or not name.strip() or len(parts) != 2:
         raise ValueError(f"--range must look like NAME=LOW:HIGH, got {text!r}")
-    try:
-        lo, hi = (float(v) for v in parts)
-    except ValueError:
-        raise ValueError(
-            f"--range {name.strip()}: LOW and HIGH must be numbers, got {value!r}"
-        ) from None
-    return name.strip(), (lo, hi)
+    return name.strip(), _low_high(parts, value, f"--range {name.strip()}")
 
 
 def _cmd_audit(args) -> int:
