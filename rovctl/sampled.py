@@ -216,7 +216,7 @@ class Sampling:
             y, out = out, y
         return y
 
-    def resolve(self, p: dict) -> tuple:
+    def resolve(self, p: dict, *, validate: bool = True) -> tuple:
         """Return the continuous system's plan and its blocks' parameters for ``p``.
 
         The values of ``p`` that differ from the continuous system's defaults are
@@ -228,6 +228,9 @@ class Sampling:
         ----------
         p : dict
             The discretized system's parameters (arrays of per-run values allowed).
+        validate : bool, default True
+            Run the blocks' validators (False: the caller has, or takes responsibility,
+            as with ``run_batch(validate=False)``).
 
         Returns
         -------
@@ -244,14 +247,16 @@ class Sampling:
         plan = loop_plan(self.system)
         defaults = self.system.params
         over = {k: v for k, v in p.items() if k in defaults and not V.same_param(v, defaults[k])}
-        return plan, plan.resolve_params(over or None, batch=True, validate=True)
+        return plan, plan.resolve_params(over or None, batch=True, validate=validate)
 
     def array_kernels(self, p: dict, X0: np.ndarray, ctx, where: str, keys=()) -> tuple:
         """Return the batch kernels ``(output, dynamics, None)`` of the discretized system.
 
         The continuous system runs through its own loop plan's array evaluation
-        (:meth:`rovctl.plan.LoopPlan.array_evaluator`, with its blocks' validators on the
-        parameters that differ from its defaults); the update is :meth:`advance`.
+        (:meth:`rovctl.plan.LoopPlan.array_evaluator`); the update is :meth:`advance`.
+        The parameters are not validated again here: the outer loop plan's
+        :meth:`~rovctl.plan.LoopPlan.resolve_params` has run this system's validators
+        (:meth:`resolve`), unless its caller asked it not to.
 
         Parameters
         ----------
@@ -274,7 +279,7 @@ class Sampling:
         from .evaluation import combination
 
         system = self.system
-        plan, res = self.resolve(p)
+        plan, res = self.resolve(p, validate=False)
         plan.refresh(res.params, res.per_run)
         rhs, _ = plan.array_evaluator(res.params, X0, where=where, per_run=res.per_run)
         outputs_of = rhs.outputs

@@ -8,7 +8,9 @@ import numpy as np
 import pytest
 
 import rovctl
+from rovctl.batch import run_batch
 from rovctl.metrics import iae
+from rovctl.plan import loop_plan
 from rovctl.sampled import discretize, sampled_loop
 from rovctl.thesis import THESIS_X0, thesis_loop
 
@@ -162,3 +164,29 @@ def test_simulate_a_sampled_loop_with_rovctl_parameter_keys(quiet):
         rovctl.simulate(loop, 1.0, params={"bogus": 1.0})
     with pytest.raises(ValueError, match=r"plant\.zz"):
         rovctl.simulate(loop, 1.0, params={"plant.zz": 1.0})
+
+
+def test_sampled_loop_parameters_validated_once_and_not_with_validate_false(quiet):
+    # The outer plan runs the discretized system's validators where it resolves the
+    # parameters; the batch kernels do not run them again, and run_batch(validate=False)
+    # runs none.
+    ctrl = rovctl.ntsmc1()
+    calls = []
+    own = ctrl.validator
+
+    def counting(p, **kw):
+        calls.append(1)
+        return own(p, **kw)
+
+    ctrl.validator = counting
+    plant = rovctl.rov_pitch_plant(0.6, 3.0, 2.0, x0=(5.0, -2.0))
+    loop = rovctl.sampled_loop(ctrl, plant, 0.01)
+    params = {"controller.k": np.array([1.0, 2.0])}
+    run_batch(loop, 0.05, params=params, metrics_only=True, validate=False)
+    assert calls == []
+    run_batch(loop, 0.05, params=params, metrics_only=True)
+    once = len(calls)
+    assert once > 0
+    calls.clear()
+    loop_plan(loop).resolve_params(params, batch=True)  # what resolving alone costs
+    assert len(calls) == once
