@@ -411,9 +411,10 @@ def _cmd_tune(args) -> int:
             from .designs import CONTROLLER_RANGES
 
             ranges = dict(CONTROLLER_RANGES)
-        if not 0.0 <= args.mismatch < 1.0:
-            raise ValueError(f"--mismatch must lie in [0, 1) (0.2: +-20 %), got {args.mismatch!r}")
-        ranges.update(mismatch_ranges(args.mismatch))
+        try:
+            ranges.update(mismatch_ranges(args.mismatch))
+        except ValueError as exc:
+            raise ValueError(f"--mismatch: {exc}") from None
     params = dict(_parse_param(p) for p in args.param)
     res = tune(
         args.design,

@@ -86,7 +86,7 @@ def evaluator(plan, kernels, blk_params, m, ctx):
         g, p = gathers[ev.part], blk_params[ev.part]
         if ev.from_states:
             # outputs that are states: Y[y] = x[s], no kernel call (and no inputs needed)
-            kind, g = _STATES, _NO_INPUTS
+            kind = _STATES
             x0, y0 = part.xs[0], part.ys[0]
             fn = tuple((y0 + k, x0 + j) for k, j in ev.from_states)
         steps.append((kind, slice(*part.xs), slice(*part.ys), fn, g, p, ev.check, ev.part))
@@ -185,10 +185,6 @@ def evaluator(plan, kernels, blk_params, m, ctx):
 
 
 _OUTPUT, _COMBINED, _CHECKED, _STATES = "output", "combined", "checked", "states"
-
-
-def _NO_INPUTS(Y, E):
-    return ()
 
 
 class _RowWriter:

@@ -395,8 +395,8 @@ class LoopPlan:
             if part.block:
                 combined = final and part.system.kernel_step is not None
                 copies = part.system.state_outputs
-                early = not combined and all(k in copies for k in ready)
-                pairs = tuple((k, copies[k]) for k in ready) if early else ()
+                only_copies = not combined and all(k in copies for k in ready)
+                pairs = tuple((k, copies[k]) for k in ready) if only_copies else ()
                 order.append(Evaluation(i, ready, combined, (), pairs))
             else:
                 check = tuple(earlier.get(i, ())) if final else ()

@@ -106,14 +106,6 @@ def rov_pitch_plant(
     if len(x0) != 2:
         raise ValueError(f"x0 must have 2 entries (theta, q), got {len(x0)}")
 
-    def dynamics(t, x, u, p, m):
-        theta, q = x
-        return [q, pitch_acceleration(theta, q, u[0], u[1], p["a1"], p["a2"], p["b"], m)]
-
-    def output(t, x, u, p, m):
-        theta, q = x
-        return [theta, q, pitch_acceleration(theta, q, u[0], u[1], p["a1"], p["a2"], p["b"], m)]
-
     def step(t, x, u, p, m):
         # dynamics and outputs from one evaluation of eq. 3.3
         theta, q = x
@@ -121,8 +113,8 @@ def rov_pitch_plant(
         return [q, qdot], [theta, q, qdot]
 
     return Block(
-        dynamics,
-        output,
+        None,
+        None,
         step=step,
         state_outputs={outputs[0]: 0, outputs[1]: 1},
         params=params,
@@ -327,14 +319,6 @@ def double_integrator_chain(
         )
     init = [V.finite(f"x0[{i}]", v) for i, v in enumerate(x0)]
 
-    def dynamics(t, s, u, p, m):
-        x, v = s[:n], s[n:]
-        return list(v) + chain_acceleration(x, v, u[:n], u[n:], f, g, m)
-
-    def output(t, s, u, p, m):
-        x, v = s[:n], s[n:]
-        return list(x) + list(v) + chain_acceleration(x, v, u[:n], u[n:], f, g, m)
-
     def step(t, s, u, p, m):
         # dynamics and outputs from one evaluation of eq. 4.4
         x, v = s[:n], s[n:]
@@ -345,8 +329,8 @@ def double_integrator_chain(
     for i in range(n):
         depends[outputs[2 * n + i]] = (inputs[i], inputs[n + i])
     return Block(
-        dynamics,
-        output,
+        None,
+        None,
         step=step,
         state_outputs={y: j for j, y in enumerate(outputs[: 2 * n])},
         params={},

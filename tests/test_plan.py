@@ -69,10 +69,9 @@ def test_every_declared_feedthrough_covers_what_the_equations_read(name, block):
 
 
 @pytest.mark.parametrize("name,block", list(_factories().items()), ids=lambda v: str(v)[:20])
-def test_declared_state_outputs_and_step_kernels_agree_with_the_equations(name, block):
+def test_declared_state_outputs_agree_with_the_equations(name, block):
     # An output declared a copy of a state is read from the state before the block's
-    # inputs are known; a step kernel replaces output + dynamics at the last evaluation.
-    # Both must give what the output and dynamics kernels give, at random points.
+    # inputs are known: it must be what the output kernel gives, at random points.
     from rovctl.backend import SCALAR
 
     rng = np.random.default_rng(7)
@@ -87,10 +86,6 @@ def test_declared_state_outputs_and_step_kernels_agree_with_the_equations(name, 
         assert not any(isinstance(v, np.generic) for v in y), f"{name}: {y}"
         for k, j in block.state_outputs.items():
             assert y[k] == x[j], f"{name}: output {k} is not state {j}"
-        if block.kernel_step is not None and block.nstates:
-            dx, ys = block.kernel_step(t, x, u, p, SCALAR)
-            assert list(ys) == list(y)
-            assert list(dx) == list(block.kernel_dynamics(t, x, u, p, SCALAR))
 
 
 def test_state_outputs_skip_the_output_kernel_before_inputs_are_known():
