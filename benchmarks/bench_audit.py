@@ -1,6 +1,6 @@
 """Audits against the batch runs they are made of, and their wall time.
 
-For each design, ``rovctl.audit.audit(design, 1000, seed)`` and, side by side in the same
+For each design, ``rovctl.audit(design, 1000, seed)`` and, side by side in the same
 run, ``rovctl.simulate_batch`` of the same 1000 runs (same draws, horizon, step; metrics
 only): the audit adds the per-run analysis (bounds, hypotheses measured on the run,
 convergence type) and keeps the series it needs.
@@ -18,9 +18,10 @@ import warnings
 import numpy as np
 
 import rovctl
-from rovctl.audit import AUDIT_DESIGNS, audit
-from rovctl.designs import audit_design
-from rovctl.plan import loop_plan
+from rovctl import audit
+from rovctl.engine import loop_plan
+from rovctl.studies import audit_design
+from rovctl.studies.audits.compare import AUDIT_DESIGNS
 
 TARGET_S = 120.0
 TARGET_RATIO = 1.3

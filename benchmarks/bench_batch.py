@@ -30,7 +30,7 @@ import control as ct
 import numpy as np
 
 import rovctl
-from rovctl.thesis import thesis_loop
+from rovctl.blocks import thesis_loop
 
 REPEAT = 2
 T_FINAL, DT = 20.0, 1e-3
@@ -43,7 +43,7 @@ def _loop():
 
 def io_response_run():
     loop = _loop()
-    T = rovctl.fixed_grid(0.0, T_FINAL, DT)
+    T = rovctl.engine.fixed_grid(0.0, T_FINAL, DT)
     X0 = rovctl.default_initial_state(loop)
     t0 = time.perf_counter()
     resp = ct.input_output_response(

@@ -23,7 +23,7 @@ from pathlib import Path
 import numpy as np
 
 import rovctl
-from rovctl.thesis import thesis_loop
+from rovctl.blocks import thesis_loop
 
 T_FINAL, DT = 20.0, 1e-3
 

@@ -20,7 +20,7 @@ import warnings
 import control as ct
 
 import rovctl
-from rovctl.thesis import thesis_loop
+from rovctl.blocks import thesis_loop
 
 REPEAT = 3
 T_FINAL, DT = 20.0, 1e-3
@@ -48,7 +48,7 @@ def trivial_pair():
 
 def main():
     warnings.simplefilter("ignore", rovctl.TheoremConditionWarning)
-    T = rovctl.fixed_grid(0.0, T_FINAL, DT)
+    T = rovctl.engine.fixed_grid(0.0, T_FINAL, DT)
     base = trivial_pair()
     loop = thesis_loop("ntsmc1")
     cases = {

@@ -2,12 +2,12 @@
 
 Measured in one run, on the NTSMC1 thesis loop (``thesis_loop("ntsmc1")``, 20 s horizon,
 1e-3 s step, ODE4), scenarios drawn from the initial states of
-``rovctl.designs.CONTROLLER_RANGES`` and a +-20 % mismatch of the plant's a1, a2, b:
+``rovctl.studies.registry.CONTROLLER_RANGES`` and a +-20 % mismatch of the plant's a1, a2, b:
 
 (a) one batch of 200 runs: ``rovctl.simulate_batch(..., metrics_only=True)`` with the
     200 scenarios' initial states and plant parameters as arrays;
 (b) one objective evaluation over the same 200 scenarios:
-    ``rovctl.tuning.evaluate_gains`` (the path :func:`rovctl.tune` takes for each member:
+    ``rovctl.studies.tuning.evaluate_gains`` (the path :func:`rovctl.tune` takes for each member:
     checks, draws, one batch, worst case of ITAE, ISV and settling time); printed: the
     ratio (b) / (a) (target <= 1, "costs no more than one batch of 200 runs");
 (c) the thesis-case tuning of 30 generations x population 15 x 200 scenarios
@@ -30,9 +30,9 @@ import warnings
 import numpy as np
 
 import rovctl
-from rovctl.designs import CONTROLLER_RANGES
-from rovctl.thesis import thesis_loop
-from rovctl.tuning import evaluate_gains, mismatch_ranges
+from rovctl.blocks import thesis_loop
+from rovctl.studies.registry import CONTROLLER_RANGES
+from rovctl.studies.tuning import evaluate_gains, mismatch_ranges
 
 REPEAT = 2
 T_FINAL, DT = 20.0, 1e-3

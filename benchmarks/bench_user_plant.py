@@ -18,7 +18,7 @@ import control as ct
 import numpy as np
 
 import rovctl
-from rovctl.thesis import thesis_loop
+from rovctl.blocks import thesis_loop
 
 REPEAT = 2
 T_FINAL, DT = 20.0, 1e-3

@@ -122,8 +122,10 @@ def _check_api_complete(app):
 
 # -- re-exported names -------------------------------------------------------------------
 # A docstring names an object where it is defined or by its short name
-# (``rovctl.metrics.settling_time``, ``declare_feedthrough`` inside rovctl.feedthrough),
-# while the API reference documents it once, usually as re-exported (``rovctl.settling_time``).
+# (``rovctl.analysis.metrics.settling_time``, ``declare_feedthrough`` inside
+# rovctl.engine.feedthrough),
+# while the API reference documents it once, usually as re-exported
+# (``rovctl.analysis.settling_time``).
 # Such a reference resolves, looked up in the module the docstring is written in, to the
 # documented entry of the *same object* under the same name (in an autosummary table of a
 # hand-written page, where that module is unknown: to the only documented rovctl name it

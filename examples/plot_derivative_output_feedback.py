@@ -8,8 +8,8 @@ true acceleration ``qdot`` (see the interpretations page). In output feedback on
 pitch angle is measured: the super-twisting observer estimates the rate, and
 :func:`rovctl.output_feedback_loop` feeds the controller's ``qdot`` input from a
 differentiator of that estimate, by default Levant's robust exact differentiator
-(:func:`rovctl.levant_differentiator`); the filtered derivative
-:math:`s/(\tau s + 1)` (:func:`rovctl.filtered_derivative`) can take its place through
+(:func:`rovctl.blocks.levant_differentiator`); the filtered derivative
+:math:`s/(\tau s + 1)` (:func:`rovctl.blocks.filtered_derivative`) can take its place through
 ``derivative=``.
 
 Three loops, all on the thesis's controller case (:math:`x(0) = (5, -2)`, reference
@@ -34,7 +34,9 @@ plant = rovctl.rov_pitch_plant(x0=(5.0, -2.0))
 
 def observer():
     """The super-twisting observer of the pitch model (n = 1), from theta_hat(0) = 5."""
-    return rovctl.super_twisting_observer(*rovctl.rov_pitch_model(), 1, f_plus=10.0, xhat0=5.0)
+    return rovctl.super_twisting_observer(
+        *rovctl.blocks.rov_pitch_model(), 1, f_plus=10.0, xhat0=5.0
+    )
 
 
 loops = {
@@ -49,7 +51,7 @@ loops = {
         observer(),
         plant=plant,
         disturbance=rovctl.state_disturbance(),
-        derivative=rovctl.filtered_derivative(0.02, x0=-2.0),
+        derivative=rovctl.blocks.filtered_derivative(0.02, x0=-2.0),
     ),
 }
 print("states of the Levant loop:", loops["output feedback, Levant differentiator"].state_labels)

@@ -10,10 +10,10 @@ rad/s.
 The super-twisting observer of Davila, Fridman and Levant (2005), with the same model,
 settles both errors in about a second.
 
-The loop of each observer is :func:`rovctl.observer_cases.observer_case_loop` (plant,
-test input :func:`rovctl.observer_cases.observer_test_input`, disturbance
-:func:`rovctl.observer_test_disturbance`, observer), and the figures are
-:func:`rovctl.plotting.plot_figures_5_9_5_10`. This example runs 8 s at a 2 ms step to
+The loop of each observer is :func:`rovctl.blocks.observer_case_loop` (plant,
+test input :func:`rovctl.blocks.cases.observer_test_input`, disturbance
+:func:`rovctl.blocks.observer_test_disturbance`, observer), and the figures are
+:func:`rovctl.studies.plotting.plot_figures_5_9_5_10`. This example runs 8 s at a 2 ms step to
 stay quick; ``rovctl reproduce observer --plots DIR`` runs the thesis's 20 s at 1 ms,
 with the settling times, the checked assumptions and the bounds of eq. 4.10 (see the
 observers page of the documentation).
@@ -23,8 +23,9 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 import rovctl
-from rovctl.observer_cases import case_observer, observer_case_loop
-from rovctl.plotting import plot_figures_5_9_5_10
+from rovctl.blocks import observer_case_loop
+from rovctl.studies.observer import case_observer
+from rovctl.studies.plotting import plot_figures_5_9_5_10
 
 T_FINAL, DT = 8.0, 2e-3
 
@@ -33,7 +34,7 @@ T_FINAL, DT = 8.0, 2e-3
 # --------------------------------------
 # ``case_observer`` builds each observer as the reproduction does: the thesis's with
 # eq. 5.7's gains as printed (n = 2), the super-twisting one with Levant's gains for the
-# perturbation bound :data:`rovctl.observer_cases.ST_F_PLUS`; both start from zero
+# perturbation bound :data:`rovctl.blocks.cases.ST_F_PLUS`; both start from zero
 # estimates. (Their gains violate their own theorems' conditions on this case; the
 # factories' warnings are suppressed there, and the reproduction reports the conditions.)
 

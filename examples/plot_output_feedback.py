@@ -21,7 +21,9 @@ import rovctl
 warnings.filterwarnings("ignore", category=rovctl.TheoremConditionWarning)
 
 plant = rovctl.rov_pitch_plant(x0=(5.0, -2.0))
-observer = rovctl.super_twisting_observer(*rovctl.rov_pitch_model(), 1, f_plus=10.0, xhat0=5.0)
+observer = rovctl.super_twisting_observer(
+    *rovctl.blocks.rov_pitch_model(), 1, f_plus=10.0, xhat0=5.0
+)
 loop = rovctl.output_feedback_loop(
     rovctl.ntsmc1(), observer, plant=plant, disturbance=rovctl.state_disturbance()
 )

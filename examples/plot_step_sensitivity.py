@@ -5,7 +5,7 @@ Step and solver sensitivity
 A fixed-step result is only as good as its step. The solvers page recommends checking
 that a criterion does not move when the step is halved; this example does it for the
 thesis's NTSMC1 loop (eqs. 3.3, 3.6-3.7, 5.1-5.2) with the fixed-step solvers
-:class:`rovctl.ODE1`, :class:`rovctl.ODE2` and :class:`rovctl.ODE4` (Simulink's
+:class:`rovctl.engine.ODE1`, :class:`rovctl.engine.ODE2` and :class:`rovctl.ODE4` (Simulink's
 ``ode1``, ``ode2``, ``ode4``) at steps of 4, 2 and 1 ms, and prints and plots how far
 the IAE of :math:`e_1` and the ISV of :math:`u` lie from a run of ``ode4`` at 0.5 ms.
 
@@ -19,7 +19,7 @@ import warnings
 import matplotlib.pyplot as plt
 
 import rovctl
-from rovctl.thesis import thesis_loop
+from rovctl.blocks import thesis_loop
 
 # The thesis's alpha = 0.6 violates Theorem 1's alpha > 1; rovctl warns and runs.
 warnings.filterwarnings("ignore", category=rovctl.TheoremConditionWarning)

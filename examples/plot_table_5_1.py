@@ -9,19 +9,19 @@ four controllers NTSMC1, NTSMC2, ANTSMC1, ANTSMC2 with eq. 5.1's gains. Each loo
 for 20 s with the fixed-step RK4 solver (Simulink's ``ode4``) and a 1 ms step; the
 performance criteria (eqs. 5.3-5.5) are trapezoid integrals on that grid.
 
-:func:`rovctl.thesis.reproduce_table_5_1` does all of this (it is also what
+:func:`rovctl.studies.reproduce_table_5_1` does all of this (it is also what
 ``rovctl reproduce table-5.1`` runs); the choices it makes where the thesis is silent
 are listed on the :doc:`/interpretations` page.
 """
 
 import matplotlib.pyplot as plt
 
-import rovctl.plotting
-import rovctl.thesis
+import rovctl.studies.plotting
+import rovctl.studies.thesis
 
 # Note: the thesis's alpha_1 = alpha_3 = 0.6 for the integral designs violates the
 # hypothesis alpha_(2i-1) > 1 of Theorems 1 and 3, so building those controllers raises
-# rovctl.TheoremConditionWarning. rovctl.thesis.thesis_loop suppresses it itself, since
+# rovctl.TheoremConditionWarning. rovctl.blocks.thesis_loop suppresses it itself, since
 # reproducing the thesis's own values is the point; when you build the loops yourself,
 # use warnings.filterwarnings("ignore", category=rovctl.TheoremConditionWarning).
 
@@ -30,7 +30,7 @@ import rovctl.thesis
 # --------------------
 # About 3-4 s per design.
 
-results = rovctl.thesis.reproduce_table_5_1()
+results = rovctl.studies.reproduce_table_5_1()
 
 # %%
 # Table 5.1: thesis vs measured
@@ -59,10 +59,10 @@ for design, r in results.items():
 # States :math:`x_1, x_2`, control input :math:`u` and tracking errors
 # :math:`e_1, e_2` of the four designs. The thesis's figures are missing from the text
 # we have, so these are what the equations give, not a visual match.
-# :func:`rovctl.plotting.plot_figures_5_1_to_5_5` builds plain matplotlib figures
+# :func:`rovctl.studies.plotting.plot_figures_5_1_to_5_5` builds plain matplotlib figures
 # without pyplot; ``plt.figure(fig)`` hands them to pyplot for display.
 
-figures = rovctl.plotting.plot_figures_5_1_to_5_5(
+figures = rovctl.studies.plotting.plot_figures_5_1_to_5_5(
     {design: r["response"] for design, r in results.items()}
 )
 for fig in figures.values():

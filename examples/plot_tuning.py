@@ -32,9 +32,9 @@ import warnings
 import matplotlib.pyplot as plt
 
 import rovctl
-from rovctl.plotting import plot_tuning
-from rovctl.thesis import thesis_loop
-from rovctl.tuning import evaluate_gains, mismatch_ranges
+from rovctl.blocks import thesis_loop
+from rovctl.studies.plotting import plot_tuning
+from rovctl.studies.tuning import evaluate_gains, mismatch_ranges
 
 warnings.simplefilter("ignore", rovctl.TheoremConditionWarning)
 
@@ -152,7 +152,7 @@ for (design, problem), res in results.items():
 # Convergence of the search
 # -------------------------
 
-# :func:`rovctl.plotting.plot_tuning` builds a plain matplotlib figure without pyplot;
+# :func:`rovctl.studies.plotting.plot_tuning` builds a plain matplotlib figure without pyplot;
 # ``plt.figure(fig)`` hands it to pyplot for display. The infeasible problem: the least
 # total violation falls while no member is feasible.
 

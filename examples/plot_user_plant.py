@@ -17,11 +17,11 @@ outputs ``['theta', 'q', 'qdot']``, and driven by NTSMC2 (Theorem 2), which read
 pitch acceleration ``qdot`` for its derivative sliding surface.
 
 :func:`rovctl.simulate` evaluates the loop's signals in one ordered pass (its loop
-plan, :mod:`rovctl.plan`), the user's system included: rovctl probes which of its
+plan, :mod:`rovctl.engine.plan`), the user's system included: rovctl probes which of its
 inputs each output reads, and calls its own functions. At scale, :func:`rovctl.sweep`
 runs the same loop over a grid of drag coefficients and random model mismatch on an
 executor (the batch engine, :func:`rovctl.simulate_batch`, calls the user's NumPy
-functions with arrays over the runs), and :func:`rovctl.audit.audit` sets the
+functions with arrays over the runs), and :func:`rovctl.audit` sets the
 settling-time bound of a controller with a proven bound (TOISM) beside the measured
 settling of each of 30 random runs on the user's plant.
 """
@@ -148,7 +148,7 @@ print(
 # %%
 # An audit of the user's loop: bounds against measured settling
 # -------------------------------------------------------------
-# :func:`rovctl.audit.audit` takes a user's loop that holds one of rovctl's controllers,
+# :func:`rovctl.audit` takes a user's loop that holds one of rovctl's controllers,
 # with ``ranges`` for its draws (rovctl cannot guess the user's state names). NTSMC2's
 # bounds need :math:`\sup|\dot d_{eff}| \le \eta_2`, which the drag breaks; TOISM
 # (:func:`rovctl.toism`, integral sliding mode around a bang-bang law) has a proven
@@ -158,8 +158,8 @@ print(
 # measured supremum): runs where it holds get a bound (filled markers), the others only
 # the printed formula's value (open markers).
 
-from rovctl.audit import audit
-from rovctl.plotting import plot_audit
+from rovctl import audit
+from rovctl.studies.plotting import plot_audit
 
 toism_loop = rovctl.tracking_loop(
     rovctl.toism(eta1=2.0), plant=drag_plant(0.05), disturbance=rovctl.state_disturbance()

@@ -1,6 +1,6 @@
 """Command-line interface: ``rovctl reproduce``, ``simulate``, ``sweep``, ``bounds`` and ``audit``.
 
-A thin layer over the library: it parses arguments, calls :mod:`rovctl.thesis`,
+A thin layer over the library: it parses arguments, calls :mod:`rovctl.studies.thesis`,
 :func:`rovctl.simulate` and :func:`rovctl.sweep`, and formats the results. Bad input
 gives a one-line message on stderr and exit code 2.
 """
@@ -13,17 +13,36 @@ import io
 import json
 import os
 import re
+import shutil
 import sys
+import traceback
 import warnings
 from collections.abc import Sequence
+
+from .blocks.cases import THESIS_X0, design_loop
+from .blocks.controllers.catalog import DESIGN_NAMES
+from .core.records import jsonable
+from .core.validation import FeedthroughError, SimulationError
+from .engine.simulation import simulate
+from .engine.sweeps import sweep
+from .studies import comparison, digital, observer, thesis
+from .studies.audits.compare import (
+    AUDIT_DESIGNS,
+    audit,
+    bounds_report,
+    format_bounds_report,
+    format_bounds_table,
+)
+from .studies.registry import CATALOG, CONTROLLER_RANGES, format_catalog
+from .studies.tuning.search import mismatch_ranges, tune
 
 REPRODUCTIONS = ("table-5.1", "observer", "output-feedback")
 STUDIES = ("baselines", "digital")
 """Studies beyond the thesis ``rovctl reproduce`` runs by name only (not in 'all')."""
-DESIGN_NAMES = ("ntsmc1", "ntsmc2", "antsmc1", "antsmc2")
-CONTROLLER_DESIGNS = (*DESIGN_NAMES, "ntsmc1_ft", "toism", "ftsmc")
-"""Designs ``rovctl bounds`` takes: the names of :data:`rovctl.designs.CATALOG` (a test
-keeps the two equal; the CLI does not import the library to build its parser)."""
+
+
+def _design_name(text: str) -> str:
+    return text.lower().replace("-", "_")
 
 
 class _UsageError(Exception):
@@ -103,12 +122,11 @@ def _parse_floats(text: str, name: str) -> list[float]:
 
 
 def _format_table_5_1(results: dict) -> str:
-    from .thesis import CRITERIA
 
     lines = ["Table 5.1: thesis vs measured (relative difference)", ""]
     head = f"{'criterion':<10}" + "".join(f"{d:>34}" for d in results)
     lines.append(head)
-    for c in CRITERIA:
+    for c in thesis.CRITERIA:
         row = f"{c:<10}"
         for r in results.values():
             rel = 100 * r["rel_diff"][c]
@@ -191,7 +209,6 @@ def _format_output_feedback(results: dict) -> str:
 
 
 def _cmd_reproduce(args) -> int:
-    from .thesis import CRITERIA, reproduce_table_5_1
 
     _plots_dir(args.plots)
     progress = _progress(args)
@@ -200,52 +217,41 @@ def _cmd_reproduce(args) -> int:
     table = None
     for name in which:
         if name == "baselines":
-            from .comparison import compare_designs, format_comparison
-            from .records import jsonable
-
-            results = compare_designs(progress=progress)
+            results = comparison.compare_designs(progress=progress)
             payload[name] = jsonable(results)  # a settling time never reached is null
-            texts.append(format_comparison(results))
+            texts.append(comparison.format_comparison(results))
         if name == "digital":
-            from .digital import digital_study, format_digital
-            from .records import jsonable
-
-            results = digital_study(progress=progress)
+            results = digital.digital_study(progress=progress)
             # the time series are for the figures only
             payload[name] = jsonable({k: v for k, v in results.items() if k != "series"})
-            texts.append(format_digital(results))
+            texts.append(digital.format_digital(results))
             if args.plots:
-                from .plotting import plot_digital, save_figures
+                from .studies.plotting import plot_digital, save_figures
 
                 paths = save_figures(plot_digital(results), args.plots)
                 texts.append("\n".join(f"wrote {p}" for p in paths))
         if name == "observer":
-            from .observer_cases import reproduce_observer
-
-            results = reproduce_observer(progress=progress)
+            results = observer.reproduce_observer(progress=progress)
             payload[name] = {
                 obs: {k: r[k] for k in ("x", "v", "bounds_s")} for obs, r in results.items()
             }
             texts.append(_format_observer(results))
             if args.plots:
-                from .plotting import plot_figures_5_9_5_10, save_figures
+                from .studies.plotting import plot_figures_5_9_5_10, save_figures
 
                 figs = plot_figures_5_9_5_10({o: r["response"] for o, r in results.items()})
                 paths = save_figures(figs, args.plots)
                 texts.append("\n".join(f"wrote {p}" for p in paths))
         if name == "output-feedback":
-            from .observer_cases import reproduce_output_feedback
-
-            results = reproduce_output_feedback(state_feedback=table, progress=progress)
+            results = observer.reproduce_output_feedback(state_feedback=table, progress=progress)
             payload[name] = results
             texts.append(_format_output_feedback(results))
         if name == "table-5.1":
-            results = table = reproduce_table_5_1(progress=progress)
+            results = table = thesis.reproduce_table_5_1(progress=progress)
             payload[name] = {
-                d: {c: r["measured"][c] for c in CRITERIA} for d, r in results.items()
+                d: {c: r["measured"][c] for c in thesis.CRITERIA} for d, r in results.items()
             }
             texts.append(_format_table_5_1(results))
-            from .audit import bounds_report, format_bounds_table
 
             reps = {
                 d: bounds_report(d, response=r["response"], warn=False) for d, r in results.items()
@@ -254,7 +260,7 @@ def _cmd_reproduce(args) -> int:
             if len(which) > 1:
                 payload["bounds-vs-measured"] = reps
             if args.plots:
-                from .plotting import plot_figures_5_1_to_5_5, save_figures
+                from .studies.plotting import plot_figures_5_1_to_5_5, save_figures
 
                 figs = plot_figures_5_1_to_5_5({d: r["response"] for d, r in results.items()})
                 paths = save_figures(figs, args.plots)
@@ -268,11 +274,9 @@ def _cmd_reproduce(args) -> int:
 
 
 def _cmd_simulate(args) -> int:
-    from .simulation import simulate
-    from .thesis import THESIS_X0, thesis_loop
 
     params = dict(_parse_param(p) for p in args.param)
-    loop = thesis_loop(args.design)
+    loop = design_loop(args.design)
     x0 = {"plant_theta": THESIS_X0[0], "plant_q": THESIS_X0[1]}
     if args.x0 is not None:
         vals = _parse_floats(args.x0, "--x0")
@@ -319,7 +323,6 @@ def _low_high(parts: list[str], value: str, what: str) -> tuple[float, float]:
 
 
 def _cmd_sweep(args) -> int:
-    from .sweep import sweep
 
     vary = dict(_parse_vary(v) for v in args.vary)
     result = sweep(
@@ -339,7 +342,6 @@ def _cmd_sweep(args) -> int:
 
 
 def _cmd_bounds(args) -> int:
-    from .audit import bounds_report, format_bounds_report
 
     params = dict(_parse_param(p) for p in args.param)
     x0 = None
@@ -363,7 +365,6 @@ def _parse_range(text: str) -> tuple[str, tuple[float, float]]:
 
 
 def _cmd_audit(args) -> int:
-    from .audit import audit
 
     _plots_dir(args.plots)
     ranges = dict(_parse_range(r) for r in args.range) if args.range else {}
@@ -383,7 +384,7 @@ def _cmd_audit(args) -> int:
     )
     texts = [json.dumps(res.as_dict()) if args.format == "json" else res.format_text()]
     if args.plots:
-        from .plotting import plot_audit, save_figures
+        from .studies.plotting import plot_audit, save_figures
 
         paths = save_figures(plot_audit(res), args.plots)
         if args.format != "json":
@@ -393,7 +394,6 @@ def _cmd_audit(args) -> int:
 
 
 def _cmd_tune(args) -> int:
-    from .tuning import mismatch_ranges, tune
 
     _plots_dir(args.plots)
     vary = {}
@@ -408,8 +408,6 @@ def _cmd_tune(args) -> int:
     ranges = dict(_parse_range(r) for r in args.range) if args.range else None
     if args.mismatch is not None:
         if ranges is None:
-            from .designs import CONTROLLER_RANGES
-
             ranges = dict(CONTROLLER_RANGES)
         try:
             ranges.update(mismatch_ranges(args.mismatch))
@@ -437,7 +435,7 @@ def _cmd_tune(args) -> int:
     )
     texts = [res.to_json() if args.format == "json" else res.format_text()]
     if args.plots:
-        from .plotting import plot_tuning, save_figures
+        from .studies.plotting import plot_tuning, save_figures
 
         paths = save_figures(plot_tuning(res), args.plots)
         if args.format != "json":
@@ -447,15 +445,20 @@ def _cmd_tune(args) -> int:
 
 
 def _cmd_designs(args) -> int:
-    from .designs import CATALOG, format_catalog
 
-    print(json.dumps(list(CATALOG)) if args.format == "json" else format_catalog())
+    width = max(40, min(shutil.get_terminal_size((100, 24)).columns, 120) - 1)
+    print(json.dumps(list(CATALOG)) if args.format == "json" else format_catalog(width=width))
     return 0
 
 
 def build_parser() -> argparse.ArgumentParser:
     """Return the ``rovctl`` argument parser."""
     p = _Parser(prog="rovctl", description="Finite-time sliding-mode control toolkit.")
+    p.add_argument(
+        "--debug",
+        action="store_true",
+        help="on an error, print the traceback too (also with ROVCTL_DEBUG=1)",
+    )
     sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
 
     r = sub.add_parser("reproduce", help="reproduce the thesis's results")
@@ -466,7 +469,7 @@ def build_parser() -> argparse.ArgumentParser:
     r.set_defaults(func=_cmd_reproduce)
 
     s = sub.add_parser("simulate", help="simulate one design on the thesis case")
-    s.add_argument("design", type=str.lower, choices=DESIGN_NAMES)
+    s.add_argument("design", type=_design_name, choices=DESIGN_NAMES)
     s.add_argument("--format", choices=("csv", "json"), default="csv")
     s.add_argument("--t-final", type=float, default=20.0, help="horizon, s (default 20)")
     s.add_argument("--dt", type=float, default=1e-3, help="step, s (default 1e-3)")
@@ -482,7 +485,7 @@ def build_parser() -> argparse.ArgumentParser:
     s.set_defaults(func=_cmd_simulate)
 
     w = sub.add_parser("sweep", help="batch sweep of one design over initial states/parameters")
-    w.add_argument("design", type=str.lower, choices=DESIGN_NAMES)
+    w.add_argument("design", type=_design_name, choices=DESIGN_NAMES)
     w.add_argument(
         "--vary",
         action="append",
@@ -492,7 +495,9 @@ def build_parser() -> argparse.ArgumentParser:
         "NAME is a state (plant_theta) or parameter (b, controller.k)",
     )
     w.add_argument("--runs", type=int, help="random samples (needed with LOW:HIGH entries)")
-    w.add_argument("--seed", type=int, help="random seed (needed with LOW:HIGH entries)")
+    w.add_argument(
+        "--seed", type=int, default=0, help="random seed of the LOW:HIGH draws (default 0)"
+    )
     w.add_argument("--executor", choices=("process", "serial", "dask-local"), default="process")
     w.add_argument("--chunk-size", type=int, default=250, help="runs per task (default 250)")
     w.add_argument("--t-final", type=float, default=20.0, help="horizon, s (default 20)")
@@ -503,7 +508,7 @@ def build_parser() -> argparse.ArgumentParser:
     w.set_defaults(func=_cmd_sweep)
 
     b = sub.add_parser("bounds", help="every settling-time bound of one run beside its measure")
-    b.add_argument("design", type=str.lower, choices=CONTROLLER_DESIGNS)
+    b.add_argument("design", type=_design_name, choices=DESIGN_NAMES)
     b.add_argument("--x0", help="initial theta,q (default 5,-2)")
     b.add_argument(
         "--param",
@@ -518,17 +523,15 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("--format", choices=("text", "json"), default="text")
     b.set_defaults(func=_cmd_bounds)
 
-    from .audit import AUDIT_DESIGNS
-
     g = sub.add_parser(
         "designs", help="every controller design: surface, reaching law, theorem, claims"
     )
     g.add_argument("--format", choices=("text", "json"), default="text")
     g.set_defaults(func=_cmd_designs)
     a = sub.add_parser("audit", help="bounds vs measured settling over N random runs")
-    a.add_argument("design", type=lambda v: v.lower().replace("-", "_"), choices=AUDIT_DESIGNS)
+    a.add_argument("design", type=_design_name, choices=AUDIT_DESIGNS)
     a.add_argument("--runs", type=int, required=True, help="number of runs N (>= 1)")
-    a.add_argument("--seed", type=int, required=True, help="random seed (>= 0)")
+    a.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
     a.add_argument(
         "--range",
         action="append",
@@ -555,9 +558,7 @@ def build_parser() -> argparse.ArgumentParser:
     a.set_defaults(func=_cmd_audit)
 
     t = sub.add_parser("tune", help="robust tuning: gains minimising a criterion over scenarios")
-    t.add_argument(
-        "design", type=lambda v: v.lower().replace("-", "_"), choices=CONTROLLER_DESIGNS
-    )
+    t.add_argument("design", type=_design_name, choices=DESIGN_NAMES)
     t.add_argument(
         "--vary",
         action="append",
@@ -627,8 +628,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     Returns
     -------
     int
-        0 on success, 2 on bad input or a failed simulation (one line on stderr, no
-        traceback), 130 when interrupted.
+        0 on success; 2 on bad input or a failed simulation (a :class:`ValueError`,
+        :class:`TypeError`, :class:`~rovctl.SimulationError` or
+        :class:`~rovctl.core.FeedthroughError` raised by rovctl's own checks: one line on
+        stderr); 1 on an internal error (anything else, a bug or a failure of the machine:
+        one line and a hint to report it; the traceback with ``--debug`` or
+        ``ROVCTL_DEBUG=1``); 130 when interrupted.
     """
     parser = build_parser()
     argv = sys.argv[1:] if argv is None else argv
@@ -653,10 +658,72 @@ def main(argv: Sequence[str] | None = None) -> int:
     except MemoryError:
         print("rovctl: error: out of memory; shorten --t-final or raise --dt", file=sys.stderr)
         return 2
-    except Exception as exc:  # every failure is one line and exit code 2 (no traceback)
+    except Exception as exc:
+        debug = "--debug" in argv or os.environ.get("ROVCTL_DEBUG", "") not in ("", "0")
         text = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
-        print(f"rovctl: error: {text}", file=sys.stderr)
-        return 2
+        if debug:
+            traceback.print_exc(file=sys.stderr)
+        if is_user_error(exc):
+            print(f"rovctl: error: {text}", file=sys.stderr)
+            return 2
+        print(f"rovctl: internal error: {type(exc).__name__}: {text}", file=sys.stderr)
+        if not debug:
+            print(
+                "rovctl: this is a bug in rovctl or a failure of the machine, not of the "
+                "input; run again with --debug (or ROVCTL_DEBUG=1) for the traceback and "
+                "report it with the command line",
+                file=sys.stderr,
+            )
+        return 1
+
+
+USER_ERRORS = (ValueError, TypeError, SimulationError, FeedthroughError)
+"""Exceptions that are the input's fault when rovctl's own code raises them."""
+
+
+def is_user_error(exc: BaseException) -> bool:
+    """Tell whether an exception is a user's error: rovctl's checks raised it.
+
+    A :class:`ValueError`, :class:`TypeError`, :class:`~rovctl.SimulationError` or
+    :class:`~rovctl.core.FeedthroughError` raised in rovctl's own code (the innermost frame
+    of its traceback lies in the ``rovctl`` package) reports bad input; the same types
+    raised inside NumPy, SciPy or python-control, and every other exception, are internal.
+
+    Parameters
+    ----------
+    exc : BaseException
+        A raised exception (with its traceback).
+
+    Returns
+    -------
+    bool
+        True for a user's error (exit code 2), False for an internal one (exit code 1).
+
+    Examples
+    --------
+    >>> from rovctl.core.validation import positive
+    >>> try:
+    ...     positive("dt", -1.0)
+    ... except ValueError as e:
+    ...     is_user_error(e)
+    True
+    >>> try:
+    ...     {}["key"]
+    ... except KeyError as e:
+    ...     is_user_error(e)
+    False
+    """
+    if not isinstance(exc, USER_ERRORS):
+        return False
+    if isinstance(exc, (SimulationError, FeedthroughError)):
+        return True
+    tb = exc.__traceback__
+    if tb is None:
+        return True
+    while tb.tb_next is not None:
+        tb = tb.tb_next
+    package = os.path.dirname(os.path.abspath(__file__))
+    return os.path.abspath(tb.tb_frame.f_code.co_filename).startswith(package + os.sep)
 
 
 if __name__ == "__main__":  # pragma: no cover

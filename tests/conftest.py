@@ -21,7 +21,7 @@ def pytest_collection_modifyitems(config, items):
 @pytest.fixture(scope="session")
 def table_run():
     """One run of the Table 5.1 reproduction (four 20 s simulations), shared by tests."""
-    from rovctl.thesis import reproduce_table_5_1
+    from rovctl.studies import reproduce_table_5_1
 
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", rovctl.TheoremConditionWarning)

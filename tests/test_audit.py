@@ -5,8 +5,10 @@ import math
 
 import pytest
 
-from rovctl.audit import AUDIT_DESIGNS, audit, bounds_report, format_bounds_table
+from rovctl import audit, bounds_report
 from rovctl.cli import main
+from rovctl.studies.audits import format_bounds_table
+from rovctl.studies.audits.compare import AUDIT_DESIGNS
 
 
 def test_audit_of_a_bound_known_to_hold_reports_100_percent():
@@ -181,7 +183,7 @@ def test_comparison_of_4_28_against_closed_forms():
     # W' = -eta2 W^alpha, W^(1-alpha) = V0^(1-alpha) - (1-alpha) eta2 t (finite time).
     import numpy as np
 
-    from rovctl.analysis import comparison_4_28
+    from rovctl.studies.audits.runs import comparison_4_28
 
     t = np.linspace(0.0, 10.0, 1001)
     v0 = np.array([0.0, 0.5, 4.0, 80.0])
@@ -197,7 +199,7 @@ def test_comparison_of_4_28_against_closed_forms():
 def test_tightness_median_and_loose_flag():
     from types import SimpleNamespace
 
-    from rovctl.audit import _summarize
+    from rovctl.studies.audits.compare import _summarize
 
     def run(ratio):
         return {

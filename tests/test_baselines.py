@@ -8,7 +8,9 @@ import numpy as np
 import pytest
 
 import rovctl
-from rovctl.baselines import (
+from rovctl.analysis import super_twisting_bound
+from rovctl.blocks import reference
+from rovctl.blocks.controllers.baselines import (
     boundary_layer_smc,
     lqr_controller,
     lqr_gain,
@@ -16,8 +18,6 @@ from rovctl.baselines import (
     pid_gains,
     super_twisting_controller,
 )
-from rovctl.observer_bounds import super_twisting_bound
-from rovctl.signals import reference
 
 
 def _out(r, name):
@@ -105,7 +105,7 @@ def test_super_twisting_controller_reaches_the_surface_within_its_bound():
     s = _out(r, "s")
     bound = super_twisting_bound(float(s[0]), 0.0, k1=k1, k2=k2, f_plus=1e-6, warn=False)
     assert bound.applicable
-    reach = rovctl.settling_time(r.time, s, 1e-4)
+    reach = rovctl.analysis.settling_time(r.time, s, 1e-4)
     assert 0.0 < reach <= bound.value
 
 
@@ -132,7 +132,7 @@ def test_bad_input(call, needle):
     "make", [pid_controller, lqr_controller, boundary_layer_smc, super_twisting_controller]
 )
 def test_every_engine_agrees(make, quiet):
-    from rovctl.thesis import case_loop
+    from rovctl.blocks import case_loop
 
     loop = case_loop(make())
     one = rovctl.simulate(loop, 1.0)

@@ -7,8 +7,8 @@ import numpy as np
 import pytest
 
 import rovctl
-import rovctl.metrics as rm
-from rovctl.thesis import thesis_loop
+import rovctl.analysis.metrics as rm
+from rovctl.blocks import thesis_loop
 
 DESIGNS = ["ntsmc1", "ntsmc2", "antsmc1", "antsmc2"]
 
@@ -104,7 +104,7 @@ def test_single_block_closed_form():
     # uniform grid t_k = k h, k = 0..N, is the geometric sum
     #   c h / 2 (1 + r) / (1 - r) (1 - r^N),  r = exp(-lam h),
     # and |y| <= tol from t* = tau ln(|w0| / (tau tol)) on.
-    blk = rovctl.filtered_derivative(1.0)
+    blk = rovctl.blocks.filtered_derivative(1.0)
     w0 = np.array([1.0, 2.0, -3.0])
     tau = np.array([0.5, 1.0, 2.0])
     T, dt, tol = 2.0, 1e-3, 0.1

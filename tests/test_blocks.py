@@ -54,7 +54,7 @@ def test_thesis_reference_and_derivatives():
 
 def test_reference_finite_difference_derivatives():
     # theta_d = t^3: q_d = 3 t^2, qdot_d = 6 t; the 5-point rule is exact for cubics
-    ref = rovctl.reference(lambda t: t**3, fd_dt=1e-2)
+    ref = rovctl.blocks.reference(lambda t: t**3, fd_dt=1e-2)
     np.testing.assert_allclose(ref.output(2.0, [], []), [8.0, 12.0, 12.0], rtol=1e-9)
 
 
@@ -65,7 +65,7 @@ def test_disturbances():
     np.testing.assert_allclose(
         d.output(0.0, [], [math.pi, 0.0], params={"c1": 0.5}), [-0.5], rtol=1e-15
     )
-    obs = rovctl.observer_test_disturbance()
+    obs = rovctl.blocks.observer_test_disturbance()
     t = 0.3  # -0.15 sin 1.2 + 0.1 cos 2.9 + 0.15 sin(-3.5)
     val = -0.15 * math.sin(1.2) + 0.1 * math.cos(2.9) + 0.15 * math.sin(-3.5)
     np.testing.assert_allclose(obs.output(t, [], []), [val], rtol=1e-14)
@@ -154,8 +154,8 @@ def test_filtered_derivative_sine_steady_state():
     # y = s/(tau s + 1) applied to sin(w t): steady state |G| sin(w t + arg G),
     # G = j w / (1 + j w tau).
     tau, w = 0.05, 2.0
-    src = rovctl.time_disturbance(lambda t: math.sin(w * t), outputs=["q"], name="src")
-    der = rovctl.filtered_derivative(tau)
+    src = rovctl.blocks.time_disturbance(lambda t: math.sin(w * t), outputs=["q"], name="src")
+    der = rovctl.blocks.filtered_derivative(tau)
     sys = ct.interconnect([src, der], inplist=[], outlist=["differentiator.qdot_hat"])
     resp = rovctl.simulate(sys, 6.0, dt=1e-3)
     G = 1j * w / (1 + 1j * w * tau)

@@ -9,8 +9,9 @@ import pytest
 from scipy.integrate import solve_ivp
 
 import rovctl
-from rovctl.bound_record import BoundRecord
-from rovctl.bounds import (
+from rovctl import ODE4
+from rovctl.analysis import BoundRecord
+from rovctl.analysis.bounds import (
     controller_bounds,
     lemma_3_1_bound,
     lemma_4_1_bound,
@@ -19,7 +20,7 @@ from rovctl.bounds import (
     observer_theorem_bounds,
     super_twisting_bound,
 )
-from rovctl.solvers import ODE4, fixed_grid
+from rovctl.engine import fixed_grid
 
 W = rovctl.TheoremConditionWarning
 THESIS_OBS = dict(eta0=0.1, eta2=1.0, eta3=1.0, alpha=0.9, beta=1.3, n=2)  # eq. 5.7
@@ -243,8 +244,8 @@ def test_super_twisting_bound_holds_in_simulation():
     dt, tf = 5e-4, 8.0
     g = fixed_grid(0.0, tf, dt)
     sol = solve_ivp(rhs, (0.0, tf), e0.reshape(-1), method=ODE4, t_eval=g, dt=dt)
-    ts1 = rovctl.settling_time(sol.t, sol.y[:n], 1e-6)
-    ts2 = rovctl.settling_time(sol.t, sol.y[n:], 1e-2)
+    ts1 = rovctl.analysis.settling_time(sol.t, sol.y[:n], 1e-6)
+    ts2 = rovctl.analysis.settling_time(sol.t, sol.y[n:], 1e-2)
     measured = np.maximum(ts1, ts2)
     assert np.all(np.isfinite(measured))
     assert np.all(measured <= tight)
@@ -285,8 +286,10 @@ def test_ntsmc_reaching_bound_is_lemma_3_1():
 
 
 def test_ntsmc2_disturbance_hypothesis_checked():
-    with pytest.warns(W, match="eta2"):
+    with pytest.warns(W) as caught:
         b = controller_bounds("ntsmc2", {}, (4.0, -4.0), 0.25, d_dot_sup=1.3)
+    msgs = [str(w.message) for w in caught]
+    assert any("eta2" in m for m in msgs) and any("sliding-phase time T_r" in m for m in msgs)
     # |d_dot| <= eta2 fails (1.3 > 0.3): not a bound, but the formula still gives 1 (above)
     assert not b["T_s"].applicable and b["T_s"].evaluates_to == pytest.approx(1.0)
     assert b["T_r"].evaluates_to is None  # no errors at a reaching time given

@@ -8,14 +8,15 @@ import sys
 
 import pytest
 
+import rovctl
 from rovctl.cli import main
-from rovctl.thesis import table_5_1
+from rovctl.studies import table_5_1
 
 
 def test_reproduce_table_json(capsys, tmp_path, monkeypatch, table_run):
-    # The CLI formats what rovctl.thesis.reproduce_table_5_1 returns; reuse the session's
+    # The CLI formats what rovctl.studies.reproduce_table_5_1 returns; reuse the session's
     # run of it (tests/test_loops.py checks the same numbers) instead of a second run.
-    import rovctl.thesis as th
+    import rovctl.studies.thesis as th
 
     monkeypatch.setattr(th, "reproduce_table_5_1", lambda *a, **k: table_run)
     assert main(["reproduce", "table-5.1", "--format", "json", "--plots", str(tmp_path)]) == 0
@@ -98,3 +99,54 @@ def test_console_entry_point_exit_code():
     )
     assert proc.returncode == 2
     assert "Traceback" not in proc.stderr and len(proc.stderr.strip().splitlines()) == 1
+
+
+def _broken_reproduce(*args, **kwargs):
+    # an internal failure: a bug inside the library, not the input's fault
+    return {}["missing"]
+
+
+def test_internal_error_exit_1_with_a_hint(capsys, monkeypatch):
+    import rovctl.studies.thesis as th
+
+    monkeypatch.setattr(th, "reproduce_table_5_1", _broken_reproduce)
+    monkeypatch.delenv("ROVCTL_DEBUG", raising=False)
+    assert main(["reproduce", "table-5.1"]) == 1
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err[0] == "rovctl: internal error: KeyError: 'missing'"
+    assert "--debug" in err[1] and "report" in err[1] and len(err) == 2
+    assert "Traceback" not in "\n".join(err)
+
+
+@pytest.mark.parametrize("how", ["flag", "env"])
+def test_debug_shows_the_traceback(capsys, monkeypatch, how):
+    import rovctl.studies.thesis as th
+
+    monkeypatch.setattr(th, "reproduce_table_5_1", _broken_reproduce)
+    if how == "env":
+        monkeypatch.setenv("ROVCTL_DEBUG", "1")
+        argv = ["reproduce", "table-5.1"]
+    else:
+        monkeypatch.delenv("ROVCTL_DEBUG", raising=False)
+        argv = ["--debug", "reproduce", "table-5.1"]
+    assert main(argv) == 1
+    err = capsys.readouterr().err
+    assert "Traceback (most recent call last)" in err and "_broken_reproduce" in err
+    assert err.strip().splitlines()[-1] == "rovctl: internal error: KeyError: 'missing'"
+
+
+def test_a_value_error_from_inside_numpy_is_internal():
+    import numpy as np
+
+    from rovctl.cli import is_user_error
+
+    try:
+        np.zeros(2).reshape(3)
+    except ValueError as exc:
+        assert not is_user_error(exc)
+    try:
+        rovctl.simulate(rovctl.thesis_observer(*rovctl.blocks.rov_pitch_model(), 1), -1.0)
+    except ValueError as exc:
+        assert is_user_error(exc)
+    else:  # pragma: no cover
+        raise AssertionError("a negative horizon must be refused")

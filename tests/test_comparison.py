@@ -5,9 +5,9 @@ import math
 
 import pytest
 
-import rovctl.comparison as C
+import rovctl.studies.comparison as C
 from rovctl.cli import main
-from rovctl.thesis import table_5_1
+from rovctl.studies import table_5_1
 
 
 def test_continuous_ntsmc1_is_table_5_1_and_no_mismatch_is_the_matched_run(quiet):

@@ -7,14 +7,15 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from rovctl.convergence import (
+from rovctl import ODE4
+from rovctl.analysis.convergence import (
     KINDS,
     classify_convergence,
     classify_response,
     measured_settling,
     reaching_time,
 )
-from rovctl.solvers import ODE4, fixed_grid
+from rovctl.engine import fixed_grid
 
 
 def _rk4(f, x0, t_final, dt):
@@ -183,7 +184,7 @@ def test_residual_band_is_not_converging():
 
 def test_measured_settling_on_simulate_batch(quiet):
     import rovctl
-    from rovctl.thesis import thesis_loop
+    from rovctl.blocks import thesis_loop
 
     loop = thesis_loop("ntsmc1")
     res = rovctl.simulate_batch(loop, 0.2, dt=1e-2, x0={"plant_theta": [5.0, 1.0]}, outputs=["s"])

@@ -14,7 +14,7 @@ import math
 import numpy as np
 import pytest
 
-from rovctl.convergence import classify_convergence
+from rovctl import classify_convergence
 
 DT = 1e-3
 
@@ -180,7 +180,8 @@ def test_slow_tail_is_never_swallowed_by_the_floor():
 def _rk4_oscillator(zeta, t_final=60.0, h=1e-2):
     from scipy.integrate import solve_ivp
 
-    from rovctl.solvers import ODE4, fixed_grid
+    from rovctl import ODE4
+    from rovctl.engine import fixed_grid
 
     g = fixed_grid(0.0, t_final, h)
     sol = solve_ivp(

@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 import rovctl
-from rovctl.block import Block
+from rovctl import Block
 
 # Test signal: f = sin t + 0.5 cos(t/2); |f''| <= 1.125 and |f'''| <= 1.0625 for all t.
 SIGNAL = (
@@ -48,7 +48,7 @@ def _errors(red, order, dt, t_final):
 
 
 def test_first_order_equations_by_hand():
-    red = rovctl.levant_differentiator(1, 9.0)
+    red = rovctl.blocks.levant_differentiator(1, 9.0)
     # z = (0.5, -1), f = 2.5: z0 - f = -2, so z0' = -1.5 * 3 * sig^(1/2)(-2) + (-1)
     # = 4.5 sqrt(2) - 1 and z1' = -1.1 * 9 * sgn(z1 - z0') = -9.9 * sgn(-1 - 5.36) = 9.9.
     dz = red.dynamics(0.0, [0.5, -1.0], [2.5])
@@ -58,7 +58,7 @@ def test_first_order_equations_by_hand():
 
 
 def test_second_order_equations_by_hand():
-    red = rovctl.levant_differentiator(2, 8.0)
+    red = rovctl.blocks.levant_differentiator(2, 8.0)
     assert [red.params[f"red_lambda{j}"] for j in range(3)] == [1.1, 1.5, 2.0]
     z, f = [1.0, 0.5, -2.0], 0.0
     # v0 = -2 * 8^(1/3) * |1|^(2/3) + 0.5 = -3.5
@@ -72,7 +72,7 @@ def test_second_order_equations_by_hand():
 
 def test_exact_after_transient_on_a_known_signal():
     # L = 2 bounds |f''| = 1.125: z1 must track f' to the O(tau) floor after the transient.
-    red = rovctl.levant_differentiator(1, 2.0, x0=[SIGNAL[0](0.0), 0.0])
+    red = rovctl.blocks.levant_differentiator(1, 2.0, x0=[SIGNAL[0](0.0), 0.0])
     e0, e1 = _errors(red, 1, 1e-3, 6.0)
     assert e0 < 1e-5 and e1 < 1e-2
 
@@ -83,7 +83,9 @@ def test_first_order_accuracy_scales_with_the_step_as_theory_says():
     steps = np.array([4e-3, 2e-3, 1e-3])
     errs = np.array(
         [
-            _errors(rovctl.levant_differentiator(1, 2.0, x0=[SIGNAL[0](0.0), 0.0]), 1, h, 6.0)
+            _errors(
+                rovctl.blocks.levant_differentiator(1, 2.0, x0=[SIGNAL[0](0.0), 0.0]), 1, h, 6.0
+            )
             for h in steps
         ]
     )
@@ -101,7 +103,10 @@ def test_second_order_highest_derivative_scales_like_tau():
     errs = np.array(
         [
             _errors(
-                rovctl.levant_differentiator(2, 30.0, x0=[SIGNAL[0](0.0), 0.0, 0.0]), 2, h, 6.0
+                rovctl.blocks.levant_differentiator(2, 30.0, x0=[SIGNAL[0](0.0), 0.0, 0.0]),
+                2,
+                h,
+                6.0,
             )
             for h in steps
         ]
@@ -113,37 +118,37 @@ def test_second_order_highest_derivative_scales_like_tau():
 
 def test_output_names_say_what_they_estimate():
     # every rovctl differentiator calls the rate's derivative qdot_hat
-    assert rovctl.levant_differentiator(1).output_labels == ["q_hat", "qdot_hat"]
-    assert rovctl.levant_differentiator(2, inputs=["y"]).output_labels == [
+    assert rovctl.blocks.levant_differentiator(1).output_labels == ["q_hat", "qdot_hat"]
+    assert rovctl.blocks.levant_differentiator(2, inputs=["y"]).output_labels == [
         "y_hat",
         "ydot_hat",
         "yddot_hat",
     ]
-    assert rovctl.filtered_derivative().output_labels == ["qdot_hat"]
-    assert rovctl.levant_differentiator(1).state_labels == ["z0", "z1"]
+    assert rovctl.blocks.filtered_derivative().output_labels == ["qdot_hat"]
+    assert rovctl.blocks.levant_differentiator(1).state_labels == ["z0", "z1"]
 
 
 def test_bad_input():
     with pytest.raises(ValueError, match="order"):
-        rovctl.levant_differentiator(0)
+        rovctl.blocks.levant_differentiator(0)
     with pytest.raises(TypeError, match="order must be an integer"):
-        rovctl.levant_differentiator(1.5)
+        rovctl.blocks.levant_differentiator(1.5)
     with pytest.raises(ValueError, match="L must be > 0"):
-        rovctl.levant_differentiator(1, 0.0)
+        rovctl.blocks.levant_differentiator(1, 0.0)
     with pytest.raises(ValueError, match="lambdas must have"):
-        rovctl.levant_differentiator(2, 1.0, lambdas=(1.1, 1.5))
+        rovctl.blocks.levant_differentiator(2, 1.0, lambdas=(1.1, 1.5))
     with pytest.raises(ValueError, match="red_lambda1"):
-        rovctl.levant_differentiator(1, 1.0, lambdas=(1.1, -1.0))
+        rovctl.blocks.levant_differentiator(1, 1.0, lambdas=(1.1, -1.0))
     with pytest.raises(ValueError, match="x0"):
-        rovctl.levant_differentiator(1, 1.0, x0=[0.0])
+        rovctl.blocks.levant_differentiator(1, 1.0, x0=[0.0])
     with pytest.raises(ValueError, match="lambdas must be given"):
-        rovctl.levant_differentiator(6, 1.0)
+        rovctl.blocks.levant_differentiator(6, 1.0)
 
 
 def test_as_the_realisable_derivative_of_ntsmc2(quiet):
     # (block, output) feeds z1 to the controller's qdot; the plant's true acceleration is
     # still an output of the loop, so the estimate can be compared with it.
-    red = rovctl.levant_differentiator(1, 100.0, x0=[-2.0, 0.0])
+    red = rovctl.blocks.levant_differentiator(1, 100.0, x0=[-2.0, 0.0])
     loop = rovctl.tracking_loop(
         rovctl.ntsmc2(),
         disturbance=rovctl.state_disturbance(),
@@ -160,6 +165,6 @@ def test_as_the_realisable_derivative_of_ntsmc2(quiet):
     assert np.max(np.abs(z1[late] - qdot[late])) < 2 * 100.0 * 1e-3
     with pytest.raises(ValueError, match="not an output"):
         rovctl.tracking_loop(rovctl.ntsmc2(), derivative=(red, "z7"))
-    two = rovctl.levant_differentiator(1, 100.0, outputs=["a", "b"])
+    two = rovctl.blocks.levant_differentiator(1, 100.0, outputs=["a", "b"])
     with pytest.raises(ValueError, match="one output or an output named 'qdot_hat'"):
         rovctl.tracking_loop(rovctl.ntsmc2(), derivative=two)

@@ -10,11 +10,11 @@ import numpy as np
 import pytest
 
 import rovctl
-import rovctl.digital as D
+import rovctl.studies.digital as D
+from rovctl import sampled_loop
+from rovctl.blocks import controller_factories
+from rovctl.blocks.cases import THESIS_X0
 from rovctl.cli import main
-from rovctl.designs import controller_factories
-from rovctl.sampled import sampled_loop
-from rovctl.thesis import THESIS_X0
 
 TS = 1e-2
 MAKE = controller_factories()
@@ -67,8 +67,10 @@ def test_batch_of_a_sampled_loop_equals_simulate_run_by_run(quiet, design, kw, p
         np.testing.assert_allclose(res.outputs[i], r.outputs, rtol=1e-12, atol=1e-12)
         u = _out(r)["u"]
         e1 = _out(r)["e1"]
-        assert res.metrics["ISV"][i] == pytest.approx(rovctl.isv(r.time, u), rel=1e-12)
-        assert res.metrics["IAE_e1"][i] == pytest.approx(rovctl.iae(r.time, e1), rel=1e-12)
+        assert res.metrics["ISV"][i] == pytest.approx(rovctl.analysis.isv(r.time, u), rel=1e-12)
+        assert res.metrics["IAE_e1"][i] == pytest.approx(
+            rovctl.analysis.iae(r.time, e1), rel=1e-12
+        )
 
 
 @pytest.mark.parametrize(

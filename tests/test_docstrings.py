@@ -52,9 +52,9 @@ def test_every_parameter_documented(fun):
         rovctl.antsmc2,
         rovctl.thesis_reference,
         rovctl.state_disturbance,
-        rovctl.iae,
-        rovctl.itae,
-        rovctl.isv,
+        rovctl.analysis.iae,
+        rovctl.analysis.itae,
+        rovctl.analysis.isv,
     ],
     ids=lambda f: f.__name__,
 )

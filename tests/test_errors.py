@@ -17,9 +17,8 @@ import numpy as np
 import pytest
 
 import rovctl
+from rovctl.blocks import sig_half_system, thesis_loop
 from rovctl.cli import main
-from rovctl.reference_systems import sig_half_system
-from rovctl.thesis import thesis_loop
 
 
 @pytest.fixture
@@ -100,7 +99,7 @@ def test_factories_reject_strings_instead_of_storing_them(factory, gain, quiet):
 
 def test_validation_holds_on_python_controls_own_path(loop):
     # python-control calls each block's _update_params once per simulation
-    T = rovctl.fixed_grid(0.0, 0.01, 1e-3)
+    T = rovctl.engine.fixed_grid(0.0, 0.01, 1e-3)
     X0 = rovctl.default_initial_state(loop)
     kw = dict(solve_ivp_method=rovctl.ODE4, solve_ivp_kwargs={"dt": 1e-3})
     with pytest.raises(ValueError) as via_pc:
@@ -159,7 +158,7 @@ def test_empty_inputs_name_the_argument(loop):
     with pytest.raises(ValueError, match="seed must be an integer >= 0"):
         rovctl.sweep("ntsmc1", vary={"b": (1.0, 2.0)}, n_samples=2, seed=-1)
     with pytest.raises(ValueError, match="seed must be an integer >= 0"):
-        rovctl.audit.audit("sig_half", 2, -1)
+        rovctl.audit("sig_half", 2, -1)
 
 
 def test_a_lambda_for_a_process_pool_is_refused_before_any_run(quiet):
@@ -171,7 +170,7 @@ def test_a_lambda_for_a_process_pool_is_refused_before_any_run(quiet):
 
 
 def test_batch_takes_any_fixed_step_solver_and_refuses_adaptive_ones(loop):
-    class Midpoint(rovctl.solvers.FixedStepSolver):
+    class Midpoint(rovctl.engine.solvers.FixedStepSolver):
         """Explicit midpoint rule (order 2)."""
 
         order = 2

@@ -10,8 +10,8 @@ from _user_systems import user_pitch_plant
 from scipy.integrate import quad
 
 import rovctl
-from rovctl.bounds import ftsmc_bounds
-from rovctl.lemmas import fixed_time_lemma_bound, fixed_time_value
+from rovctl.analysis.bounds import fixed_time_lemma_bound, ftsmc_bounds
+from rovctl.analysis.bounds.lemmas import fixed_time_value
 
 
 @pytest.mark.parametrize(
@@ -98,7 +98,7 @@ def _loop_outputs(params, x0, t_final, dt=1e-3):
     # matched model, no disturbance, constant reference (x_d = 0): s' = u_r exactly
     loop = rovctl.tracking_loop(
         rovctl.ftsmc(**params),
-        reference=rovctl.reference(lambda t: 0.0, lambda t: 0.0, lambda t: 0.0),
+        reference=rovctl.blocks.reference(lambda t: 0.0, lambda t: 0.0, lambda t: 0.0),
         outputs=["e1", "e2", "s"],
     )
     resp = rovctl.simulate(loop, t_final, x0=x0, dt=dt)
@@ -150,7 +150,7 @@ def test_bounds_not_applicable_when_the_disturbance_exceeds_eta():
 
 
 def test_audit_every_bound_holds():
-    res = rovctl.audit.audit("ftsmc", 10, 3, t_final=5.0)
+    res = rovctl.audit("ftsmc", 10, 3, t_final=5.0)
     b = res.summary["bounds"]
     for key in ("T_s", "T_r", "T", "T_max"):
         assert b[key]["applicable_runs"] == 10 and b[key]["holds_share"] == 1.0, key
@@ -179,7 +179,7 @@ def test_fixed_time_bound_holds_from_100x_farther():
 
 
 def test_bounds_report_on_a_users_plant(quiet):
-    from rovctl.audit import bounds_report
+    from rovctl import bounds_report
 
     loop = rovctl.tracking_loop(
         rovctl.ftsmc(), plant=user_pitch_plant(), disturbance=rovctl.state_disturbance()
@@ -196,7 +196,7 @@ def test_bounds_report_on_a_users_plant(quiet):
 
 
 def test_general_q_matches_the_hand_derived_q_for_moreno_osorios_p():
-    from rovctl.observer_bounds import _sta_matrices, _sta_q
+    from rovctl.analysis.bounds.observers import _sta_matrices, _sta_q
 
     for k1, k2, f in [(2.0, 2.0, 0.5), (59.03, 320.0, 160.0), (1.5, 3.0, 0.0)]:
         p, qp, qm = _sta_matrices(k1, k2, f)
@@ -206,7 +206,7 @@ def test_general_q_matches_the_hand_derived_q_for_moreno_osorios_p():
 
 @pytest.mark.parametrize("e0", [(1.0, 0.0), (-0.3, 2.0), (20.0, -60.0)])
 def test_optimised_p_is_admissible_and_no_looser(e0):
-    from rovctl.observer_bounds import (
+    from rovctl.analysis.bounds.observers import (
         _sta_q,
         super_twisting_bound,
         super_twisting_optimized_bound,
@@ -230,7 +230,7 @@ def test_optimised_p_is_admissible_and_no_looser(e0):
 
 
 def test_optimised_bound_holds_on_the_error_system():
-    res = rovctl.audit.audit("super_twisting_errors", 4, 5, t_final=6.0)
+    res = rovctl.audit("super_twisting_errors", 4, 5, t_final=6.0)
     b = res.summary["bounds"]["super_twisting_opt"]
     assert b["applicable_runs"] == 4 and b["holds_share"] == 1.0
     assert b["median_ratio"] > res.summary["bounds"]["super_twisting"]["median_ratio"]

@@ -7,7 +7,9 @@ import numpy as np
 import pytest
 
 import rovctl
-from rovctl.hardware import (
+from rovctl import discretize, sampled_loop
+from rovctl.blocks.cases import THESIS_X0
+from rovctl.blocks.hardware import (
     actuator_lag,
     quantizer,
     rate_limiter,
@@ -15,8 +17,6 @@ from rovctl.hardware import (
     saturation,
     sensor_noise,
 )
-from rovctl.sampled import discretize, sampled_loop
-from rovctl.thesis import THESIS_X0
 
 TS = 0.01
 T = np.arange(0.0, 1.0 + TS / 2, TS)

@@ -10,10 +10,15 @@ import pytest
 from _user_systems import user_pitch_plant
 
 import rovctl
-from rovctl.backend import ARRAY, SCALAR
-from rovctl.bounds import toism_bounds
+from rovctl.analysis.bounds import toism_bounds
+from rovctl.blocks.controllers.ism import (
+    nominal_law,
+    nominal_time,
+    switching_function,
+    time_optimal_time,
+)
 from rovctl.cli import main
-from rovctl.ism import nominal_law, nominal_time, switching_function, time_optimal_time
+from rovctl.core.backend import ARRAY, SCALAR
 
 
 @pytest.mark.parametrize(
@@ -170,8 +175,8 @@ def test_on_a_users_plant_every_engine_agrees(quiet):
         loop,
         one.time,
         X0=one.states[:, 0],
-        solve_ivp_method=rovctl.solvers.ODE4,
-        solve_ivp_kwargs={"step": 1e-3},
+        solve_ivp_method=rovctl.ODE4,
+        solve_ivp_kwargs={"dt": 1e-3},
     )
     batch = rovctl.simulate_batch(loop, 1.0, dt=1e-3, x0={k: [v] for k, v in x0.items()})
     for name in ("e1", "e2", "u"):
@@ -182,7 +187,7 @@ def test_on_a_users_plant_every_engine_agrees(quiet):
 
 def test_audit_reaching_bound_holds_and_designs_cli(capsys):
     # a proven design: every bound applies and holds, tightly, and e1 is finite-time
-    res = rovctl.audit.audit("toism", 12, 4, t_final=6.0)
+    res = rovctl.audit("toism", 12, 4, t_final=6.0)
     b = res.summary["bounds"]
     for key in ("T_s", "T_r", "T"):
         assert b[key]["applicable_runs"] == 12 and b[key]["holds_share"] == 1.0
@@ -194,10 +199,9 @@ def test_audit_reaching_bound_holds_and_designs_cli(capsys):
     assert {"ntsmc1", "ntsmc2", "antsmc1", "antsmc2", "ntsmc1_ft", "toism"} <= set(entries)
     for e in entries.values():
         assert set(e) == {"name", "surface", "reaching_law", "theorem", "claims", "proven", "why"}
-    from rovctl.cli import CONTROLLER_DESIGNS
-    from rovctl.designs import controller_factories
+    from rovctl.blocks import DESIGN_NAMES, controller_factories
 
-    assert set(CONTROLLER_DESIGNS) == set(entries) == set(controller_factories())
+    assert set(DESIGN_NAMES) == set(entries) == set(controller_factories())
 
 
 def test_bounds_cli_on_toism(capsys):
@@ -209,7 +213,7 @@ def test_bounds_cli_on_toism(capsys):
 
 
 def test_bounds_report_on_a_users_plant(quiet):
-    from rovctl.audit import bounds_report
+    from rovctl import bounds_report
 
     loop = rovctl.tracking_loop(
         rovctl.toism(), plant=user_pitch_plant(), disturbance=rovctl.state_disturbance()

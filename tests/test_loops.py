@@ -5,7 +5,9 @@ import numpy as np
 import pytest
 
 import rovctl
-from rovctl.thesis import THESIS_X0, table_5_1, thesis_loop
+from rovctl.blocks import thesis_loop
+from rovctl.blocks.cases import THESIS_X0
+from rovctl.studies import table_5_1
 
 X0 = {"plant_theta": THESIS_X0[0], "plant_q": THESIS_X0[1]}
 
@@ -54,7 +56,7 @@ def test_derivative_surface_equals_ur_plus_d(design, quiet):
 def test_fused_evaluation_equals_python_control(design, quiet):
     loop = thesis_loop(design)
     fast = rovctl.simulate(loop, 1.0, dt=1e-3)
-    T = rovctl.fixed_grid(0.0, 1.0, 1e-3)
+    T = rovctl.engine.fixed_grid(0.0, 1.0, 1e-3)
     ref = ct.input_output_response(
         loop,
         T,
@@ -120,7 +122,7 @@ def test_ntsmc2_with_realisable_derivative(quiet):
         rovctl.ntsmc2(),
         plant=rovctl.rov_pitch_plant(x0=THESIS_X0),
         disturbance=rovctl.state_disturbance(),
-        derivative=rovctl.filtered_derivative(1e-3, x0=THESIS_X0[1]),
+        derivative=rovctl.blocks.filtered_derivative(1e-3, x0=THESIS_X0[1]),
     )
     assert "differentiator_w" in loop.state_labels
     resp = rovctl.simulate(loop, 20.0, dt=1e-3)

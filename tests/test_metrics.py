@@ -9,32 +9,32 @@ import rovctl
 def test_iae_itae_ise_of_exponential():
     # e = 4 e^{-t} on [0, 20]: IAE = 4(1 - e^{-20}), ITAE = 4(1 - 21 e^{-20}),
     # ISE = 8(1 - e^{-40}); trapezoid error ~ h^2/12 * [f'] ~ 1e-7 at h = 1e-3.
-    t = rovctl.fixed_grid(0.0, 20.0, 1e-3)
+    t = rovctl.engine.fixed_grid(0.0, 20.0, 1e-3)
     e = 4 * np.exp(-t)
-    assert abs(rovctl.iae(t, e) - 4 * (1 - np.exp(-20))) < 1e-6
-    assert abs(rovctl.itae(t, -e) - 4 * (1 - 21 * np.exp(-20))) < 1e-6
-    assert abs(rovctl.ise(t, e) - 8 * (1 - np.exp(-40))) < 1e-5
+    assert abs(rovctl.analysis.iae(t, e) - 4 * (1 - np.exp(-20))) < 1e-6
+    assert abs(rovctl.analysis.itae(t, -e) - 4 * (1 - 21 * np.exp(-20))) < 1e-6
+    assert abs(rovctl.analysis.ise(t, e) - 8 * (1 - np.exp(-40))) < 1e-5
 
 
 def test_isv_of_sine():
     # int_0^{2 pi} (3 sin t)^2 dt = 9 pi
     t = np.linspace(0.0, 2 * np.pi, 20001)
-    assert abs(rovctl.isv(t, 3 * np.sin(t)) - 9 * np.pi) < 1e-9
+    assert abs(rovctl.analysis.isv(t, 3 * np.sin(t)) - 9 * np.pi) < 1e-9
 
 
 def test_metrics_batch_axis():
     t = np.linspace(0.0, 1.0, 101)
     e = np.vstack([np.ones_like(t), 2 * np.ones_like(t)])
-    np.testing.assert_allclose(rovctl.iae(t, e), [1.0, 2.0])
+    np.testing.assert_allclose(rovctl.analysis.iae(t, e), [1.0, 2.0])
 
 
 def test_metrics_bad_input():
     with pytest.raises(ValueError, match="samples"):
-        rovctl.iae([0.0, 1.0, 2.0], [1.0, 2.0])
+        rovctl.analysis.iae([0.0, 1.0, 2.0], [1.0, 2.0])
     with pytest.raises(ValueError, match="finite"):
-        rovctl.isv([0.0, 1.0], [np.nan, 1.0])
+        rovctl.analysis.isv([0.0, 1.0], [np.nan, 1.0])
     with pytest.raises(ValueError, match="increasing"):
-        rovctl.itae([0.0, 0.0], [1.0, 1.0])
+        rovctl.analysis.itae([0.0, 0.0], [1.0, 1.0])
 
 
 def test_chattering_index_of_known_signals():
@@ -45,7 +45,7 @@ def test_chattering_index_of_known_signals():
     ci = rovctl.chattering_index(t, u)
     assert abs(ci.hf_power_fraction - 0.01 / 1.01) < 1e-6
     # Smooth 1 Hz sine of amplitude 1: total variation 4 per period = 4 per second.
-    t = rovctl.fixed_grid(0.0, 2.0, 1e-3)
+    t = rovctl.engine.fixed_grid(0.0, 2.0, 1e-3)
     smooth = rovctl.chattering_index(t, np.sin(2 * np.pi * t))
     assert abs(smooth.total_variation_rate - 4.0) < 1e-4
     assert smooth.reversals_per_second == pytest.approx(2.0, abs=0.6)
@@ -65,11 +65,11 @@ def test_chattering_index_bad_cutoff():
 def test_settling_time_of_known_signals():
     t = np.linspace(0.0, 10.0, 10001)
     # e^{-t} enters the band 1e-2 at t = ln(100) = 4.60517; first sample at or after it
-    st = rovctl.settling_time(t, np.exp(-t), 1e-2)
+    st = rovctl.analysis.settling_time(t, np.exp(-t), 1e-2)
     assert abs(st - np.log(100.0)) <= 1e-3
     # batch axis, and a signal still outside at the end: inf ("not settled")
-    both = rovctl.settling_time(t, np.vstack([np.exp(-t), np.cos(t)]), 1e-2)
+    both = rovctl.analysis.settling_time(t, np.vstack([np.exp(-t), np.cos(t)]), 1e-2)
     assert abs(both[0] - np.log(100.0)) <= 1e-3 and both[1] == np.inf
-    assert rovctl.settling_time(t, 0 * t, 1e-2) == 0.0
+    assert rovctl.analysis.settling_time(t, 0 * t, 1e-2) == 0.0
     with pytest.raises(ValueError, match="tol"):
-        rovctl.settling_time(t, t, 0.0)
+        rovctl.analysis.settling_time(t, t, 0.0)

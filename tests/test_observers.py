@@ -14,10 +14,11 @@ import pytest
 import scipy.linalg
 
 import rovctl
-from rovctl.block import Block
-from rovctl.observer_cases import OBSERVER_TOL, reproduce_observer
+from rovctl import Block
+from rovctl.studies import reproduce_observer
+from rovctl.studies.observer import OBSERVER_TOL
 
-ROV_F, ROV_G = rovctl.rov_pitch_model()
+ROV_F, ROV_G = rovctl.blocks.rov_pitch_model()
 
 
 def _out(resp, name):
@@ -116,12 +117,12 @@ def test_super_twisting_equations_by_hand():
 
 def test_super_twisting_conditions_by_hand():
     # k1_min = sqrt(2 / (k2 - f+)) (k2 + f+) = sqrt(2 / 1) * 3 for (2, 1)
-    c = rovctl.super_twisting_conditions(5.0, 2.0, 1.0)
+    c = rovctl.blocks.super_twisting_conditions(5.0, 2.0, 1.0)
     assert c["k1_min"] == pytest.approx(3.0 * math.sqrt(2.0))
     r = 5.0 / (3.0 * math.sqrt(2.0))
     assert c["holds"] and c["p_max"] == pytest.approx((r - 1) / (r + 1))
-    assert not rovctl.super_twisting_conditions(4.0, 2.0, 1.0)["holds"]
-    assert rovctl.super_twisting_conditions(4.0, 1.0, 1.0)["k2_above_f_plus"] is False
+    assert not rovctl.blocks.super_twisting_conditions(4.0, 2.0, 1.0)["holds"]
+    assert rovctl.blocks.super_twisting_conditions(4.0, 1.0, 1.0)["k2_above_f_plus"] is False
     # the former key names still answer, with a deprecation warning
     with pytest.warns(DeprecationWarning, match="'alpha1_min' is deprecated"):
         assert c["alpha1_min"] == c["k1_min"]
@@ -381,7 +382,7 @@ def test_super_twisting_reaches_the_band_and_stays(quiet):
     # Davila et al.'s condition: k2 = 2 f+, k1 = 1.1 sqrt(2 / f+) 3 f+.
     fp = 1.0
     a1, a2 = 1.1 * math.sqrt(2.0 / fp) * 3 * fp, 2 * fp
-    assert rovctl.super_twisting_conditions(a1, a2, fp)["holds"]
+    assert rovctl.blocks.super_twisting_conditions(a1, a2, fp)["holds"]
     plant = rovctl.double_integrator_chain(
         lambda x, v, m: [0.0], lambda x, m: [1.0], 1, x0=[1.0, 0.5], inputs=["u", "d"]
     )
@@ -395,10 +396,10 @@ def test_super_twisting_reaches_the_band_and_stays(quiet):
     t = resp.time
     ex = _out(resp, "theta_hat") - _out(resp, "x[0]")
     ev = _out(resp, "q_hat") - _out(resp, "v[0]")
-    tx = rovctl.settling_time(t, ex, 1e-4)
-    tv = rovctl.settling_time(t, ev, 1e-2)
+    tx = rovctl.analysis.settling_time(t, ex, 1e-4)
+    tv = rovctl.analysis.settling_time(t, ev, 1e-2)
     assert tx < 5.0 and tv < 5.0  # reaches the bands and stays to the end (10 s)
-    from rovctl.bounds import super_twisting_bound
+    from rovctl.analysis import super_twisting_bound
 
     bound = super_twisting_bound(-ex[0], -ev[0], k1=a1, k2=a2, f_plus=fp, warn=False)
     assert bound.applicable and max(tx, tv) <= bound.value
@@ -504,7 +505,7 @@ def test_super_twisting_settles_on_the_thesis_case(case):
 def test_non_finite_estimates_stop_the_run_with_the_time(quiet):
     # beta = 50 is admissible (beta >= 1) but |e_x|^beta with e_x(0) = -20 overflows
     obs = rovctl.thesis_observer(ROV_F, ROV_G, 1, beta=50.0)
-    from rovctl.observer_cases import observer_case_loop
+    from rovctl.blocks import observer_case_loop
 
     with pytest.raises(rovctl.SimulationError, match=r"non-finite state at t = 0\.0005 s"):
         rovctl.simulate(observer_case_loop(obs), 0.1, dt=1e-3)  # at the first step's stages

@@ -7,13 +7,12 @@ import numpy as np
 import pytest
 
 import rovctl
-import rovctl.observer_cases as oc
-import rovctl.thesis as th
+import rovctl.blocks.cases as cases
+import rovctl.studies.observer as oc
+import rovctl.studies.thesis as th
 from rovctl.cli import main
-from rovctl.observer_cases import (
-    reproduce_output_feedback,
-    thesis_output_feedback_loop,
-)
+from rovctl.studies import reproduce_output_feedback
+from rovctl.studies.observer import thesis_output_feedback_loop
 
 
 def _out(resp, name):
@@ -52,7 +51,7 @@ def test_reproduce_output_feedback_schema_and_state_feedback_numbers():
     assert all(set(r) == keys for r in row.values())
     # state feedback: the controller's e1, e2 are the true errors, so performance() on
     # the thesis loop gives the same numbers
-    ref = rovctl.performance(rovctl.simulate(th.thesis_loop("NTSMC2"), 1.0))
+    ref = rovctl.performance(rovctl.simulate(cases.thesis_loop("NTSMC2"), 1.0))
     for c in ("IAE_e1", "IAE_e2", "ITAE_e1", "ITAE_e2", "ISV"):
         assert row["state_feedback"][c] == pytest.approx(ref[c], rel=1e-12)
     json.dumps(res)  # JSON-ready
@@ -61,7 +60,7 @@ def test_reproduce_output_feedback_schema_and_state_feedback_numbers():
 def test_a_diverging_loop_names_the_time():
     # An unstable plant (a1 = 500) the controller's model (a1_hat = 0.6) cannot hold: the
     # state overflows; the error names the time, which the reproduction reports.
-    obs = oc.output_feedback_observer("super_twisting")
+    obs = cases.output_feedback_observer("super_twisting")
     loop = rovctl.output_feedback_loop(
         rovctl.ntsmc2(), obs, plant=rovctl.rov_pitch_plant(a1=500.0, x0=(5.0, -2.0))
     )
@@ -74,18 +73,20 @@ def test_a_diverging_loop_names_the_time():
 
 
 def test_output_feedback_loop_wiring_options(quiet):
-    obs = oc.output_feedback_observer("super_twisting")
+    obs = cases.output_feedback_observer("super_twisting")
     with pytest.raises(ValueError, match="velocity 'nope'"):
         rovctl.output_feedback_loop(rovctl.ntsmc1(), obs, velocity="nope")
     # a single-output differentiator: its input is fed by q_hat whatever its name
-    fd = rovctl.filtered_derivative(0.05, inputs=["rate"], outputs=["acc"])
+    fd = rovctl.blocks.filtered_derivative(0.05, inputs=["rate"], outputs=["acc"])
     loop = rovctl.output_feedback_loop(rovctl.ntsmc2(), obs, derivative=fd)
     resp = rovctl.simulate(loop, 0.2, dt=1e-3, x0={"plant_theta": 5.0, "plant_q": -2.0})
     w = resp.states[list(resp.state_labels).index("differentiator_w")]
     np.testing.assert_allclose(_out(resp, "acc"), (_out(resp, "q_hat") - w) / 0.05, rtol=1e-12)
     with pytest.raises(ValueError, match="one output or an output named 'qdot_hat'"):
         rovctl.output_feedback_loop(
-            rovctl.ntsmc2(), obs, derivative=rovctl.levant_differentiator(outputs=["a", "b"])
+            rovctl.ntsmc2(),
+            obs,
+            derivative=rovctl.blocks.levant_differentiator(outputs=["a", "b"]),
         )
 
 
@@ -108,7 +109,7 @@ def test_cli_observer_json_and_figures(capsys, tmp_path, monkeypatch):
     _short(monkeypatch)
     assert main(["reproduce", "observer", "--format", "json", "--plots", str(tmp_path)]) == 0
     data = json.loads(capsys.readouterr().out)
-    assert list(data) == list(oc.CASE_OBSERVERS)
+    assert list(data) == list(cases.CASE_OBSERVERS)
     for entry in data.values():
         assert set(entry) == {"x", "v", "bounds_s"}
         for sig in ("x", "v"):

@@ -10,12 +10,12 @@ import numpy as np
 import pytest
 
 import rovctl
-from rovctl import hardware
-from rovctl.feedthrough import probe_feedthrough
-from rovctl.observer_cases import case_observer, observer_test_input
-from rovctl.plan import LoopPlan, loop_plan
-from rovctl.reference_systems import sig_half_system, super_twisting_error_system
-from rovctl.thesis import thesis_loop
+from rovctl.blocks import hardware, sig_half_system, super_twisting_error_system, thesis_loop
+from rovctl.blocks.cases import observer_test_input
+from rovctl.engine import loop_plan
+from rovctl.engine.feedthrough import probe_feedthrough
+from rovctl.engine.plan import LoopPlan
+from rovctl.studies.observer import case_observer
 
 ROOT = pathlib.Path(rovctl.__file__).parent
 
@@ -23,7 +23,7 @@ ROOT = pathlib.Path(rovctl.__file__).parent
 def _factories():
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", rovctl.TheoremConditionWarning)
-        f, g = rovctl.rov_pitch_model()
+        f, g = rovctl.blocks.rov_pitch_model()
         chain_f = lambda x, v, m: [-(x[0] - x[1]) + v[0], -(x[1] - x[0])]  # noqa: E731
         chain_g = lambda x, m: [1.0, 2.0]  # noqa: E731
         return {
@@ -33,16 +33,16 @@ def _factories():
             "antsmc1": rovctl.antsmc1(),
             "antsmc2": rovctl.antsmc2(),
             "thesis_reference": rovctl.thesis_reference(),
-            "reference": rovctl.reference(lambda t: t**2),
+            "reference": rovctl.blocks.reference(lambda t: t**2),
             "state_disturbance": rovctl.state_disturbance(),
-            "time_disturbance": rovctl.time_disturbance(np.sin),
-            "observer_test_disturbance": rovctl.observer_test_disturbance(),
+            "time_disturbance": rovctl.blocks.time_disturbance(np.sin),
+            "observer_test_disturbance": rovctl.blocks.observer_test_disturbance(),
             "thesis_observer": rovctl.thesis_observer(f, g, 1),
             "thesis_observer_2dof": rovctl.thesis_observer(chain_f, chain_g, 2),
             "super_twisting": rovctl.super_twisting_observer(f, g, 1, f_plus=10.0),
-            "filtered_derivative": rovctl.filtered_derivative(0.1),
-            "levant1": rovctl.levant_differentiator(1, 5.0),
-            "levant2": rovctl.levant_differentiator(2, 5.0),
+            "filtered_derivative": rovctl.blocks.filtered_derivative(0.1),
+            "levant1": rovctl.blocks.levant_differentiator(1, 5.0),
+            "levant2": rovctl.blocks.levant_differentiator(2, 5.0),
             "chain": rovctl.double_integrator_chain(chain_f, chain_g, 2),
             "test_input": observer_test_input(),
             "case_observer": case_observer("super_twisting_theorem_gains"),
@@ -72,7 +72,7 @@ def test_every_declared_feedthrough_covers_what_the_equations_read(name, block):
 def test_declared_state_outputs_agree_with_the_equations(name, block):
     # An output declared a copy of a state is read from the state before the block's
     # inputs are known: it must be what the output kernel gives, at random points.
-    from rovctl.backend import SCALAR
+    from rovctl.core.backend import SCALAR
 
     rng = np.random.default_rng(7)
     p = dict(block.params)
@@ -130,15 +130,15 @@ def _gate_loop():
 def test_a_dependence_the_probe_missed_is_caught_along_the_run():
     gate, loop = _gate_loop()
     assert loop_plan(loop).parts[0].depends == {"b": ()}  # the probe missed it
-    with pytest.raises(rovctl.FeedthroughError, match=r"output 'b' of system 'gate'.*t = 50"):
+    with pytest.raises(rovctl.core.FeedthroughError, match=r"output 'b' of system 'gate'.*t = 50"):
         rovctl.simulate(loop, 51.0, dt=0.5)
     gate, loop = _gate_loop()
-    rovctl.declare_feedthrough(gate, {"b": ["a"]})
+    rovctl.engine.declare_feedthrough(gate, {"b": ["a"]})
     fast = rovctl.simulate(loop, 51.0, dt=0.5)
     slow = rovctl.simulate(loop, 51.0, dt=0.5, fused=False)
     np.testing.assert_allclose(fast.outputs, slow.outputs, rtol=1e-12, atol=1e-12)
     with pytest.raises(ValueError, match="not an output"):
-        rovctl.declare_feedthrough(gate, {"nope": ["a"]})
+        rovctl.engine.declare_feedthrough(gate, {"nope": ["a"]})
 
 
 def test_the_one_pass_order_of_the_thesis_loop():
@@ -189,7 +189,7 @@ def test_python_controls_merge_of_defaults_is_kept():
     assert [p["tau"] for p in blk] == [loop.params.get("tau", 3.0), 2.0]
     ref = ct.input_output_response(
         loop,
-        rovctl.fixed_grid(0.0, 2.0, 1e-2),
+        rovctl.engine.fixed_grid(0.0, 2.0, 1e-2),
         1.0,
         [0.0, 0.0],
         solve_ivp_method=rovctl.ODE4,
@@ -209,7 +209,7 @@ def test_name_sets_every_block_and_block_name_one_block_and_wins():
     # built with those values as defaults (the independent reference).
     ref = ct.input_output_response(
         _two_lags(3.0, 2.0, params={}),  # own defaults: f1 tau = 3, f2 tau = 2
-        rovctl.fixed_grid(0.0, 2.0, 1e-2),
+        rovctl.engine.fixed_grid(0.0, 2.0, 1e-2),
         1.0,
         [0.0, 0.0],
         solve_ivp_method=rovctl.ODE4,
@@ -261,7 +261,7 @@ def test_internal_signals_by_block_name(quiet):
 
 def test_no_private_names_are_imported_across_modules():
     offenders = []
-    for path in ROOT.glob("*.py"):
+    for path in ROOT.rglob("*.py"):
         tree = ast.parse(path.read_text())
         for node in ast.walk(tree):
             if isinstance(node, ast.ImportFrom) and (
@@ -270,19 +270,19 @@ def test_no_private_names_are_imported_across_modules():
                 bad = [a.name for a in node.names if a.name.startswith("_")]
                 if (node.module or "").split(".")[-1].startswith("_"):
                     bad.append(node.module)
-                offenders += [f"{path.name}: {b}" for b in bad]
+                offenders += [f"{path.relative_to(ROOT)}: {b}" for b in bad]
     assert not offenders, offenders
 
 
 def test_modules_stay_readable():
     # no module above 1000 lines (the review found audit, batch, bounds past it)
-    long = {p.name: n for p in ROOT.glob("*.py") if (n := len(p.read_text().splitlines())) > 1000}
+    long = {p.name: n for p in ROOT.rglob("*.py") if (n := len(p.read_text().splitlines())) > 1000}
     assert not long, long
 
 
 def test_the_public_controllers_registry_has_a_public_type():
-    d = rovctl.CONTROLLERS["ntsmc2"]
-    assert isinstance(d, rovctl.ControllerDesign) and d.surface == "derivative"
+    d = rovctl.blocks.CONTROLLERS["ntsmc2"]
+    assert isinstance(d, rovctl.blocks.ControllerDesign) and d.surface == "derivative"
 
 
 # --- one vocabulary: the former names still work, with a warning --------------------------
@@ -295,16 +295,16 @@ def test_deprecated_names_still_work(quiet):
     assert rovctl.ntsmc2(eta2=0.4).params["eta2"] == 0.4
     with pytest.raises(ValueError, match="eta2 is not a parameter of NTSMC1"):
         rovctl.ntsmc1(eta2=0.2)
-    f, g = rovctl.rov_pitch_model()
+    f, g = rovctl.blocks.rov_pitch_model()
     with pytest.warns(DeprecationWarning, match="alpha1=...\\) is deprecated; use k1="):
         obs = rovctl.super_twisting_observer(f, g, 1, f_plus=4.0, alpha1=5.0)
     assert obs.params["st_k1"] == 5.0
-    fd = rovctl.filtered_derivative(0.1, inputs=["v"])
+    fd = rovctl.blocks.filtered_derivative(0.1, inputs=["v"])
     with pytest.warns(DeprecationWarning, match="parameter 'tau' is deprecated; use 'fd_tau'"):
         blk = LoopPlan(fd).resolve_params({"tau": 0.3}).params
     assert blk[0]["fd_tau"] == 0.3
     with pytest.warns(DeprecationWarning, match="audit\\(runs=...\\) is deprecated"):
-        rovctl.audit.audit("sig_half", runs=2, seed=0, t_final=0.5)
+        rovctl.audit("sig_half", runs=2, seed=0, t_final=0.5)
     with pytest.warns(DeprecationWarning, match="n_runs=...\\) is deprecated"):
         rovctl.sweep("ntsmc1", vary={"b": (1.9, 2.1)}, n_runs=2, seed=0, t_final=0.05,
                      executor="serial")  # fmt: skip
@@ -316,14 +316,14 @@ def test_deprecated_names_still_work(quiet):
         np.testing.assert_array_equal(
             res.metrics["switches_per_second"], res.metrics["reversals_per_second"]
         )
-    import rovctl.observer_cases as oc
-    import rovctl.thesis as th
+    import rovctl.studies.observer as oc
+    import rovctl.studies.thesis as th
 
     with pytest.warns(DeprecationWarning, match="TABLE_RTOL"):
         assert th.TOLERANCE is th.TABLE_RTOL
     with pytest.warns(DeprecationWarning, match="OBSERVER_TOL"):
         assert oc.OBSERVER_TOLERANCE is oc.OBSERVER_TOL
-    rec = rovctl.lemma_3_1_bound(4.0, 2.0, 0.5)
+    rec = rovctl.analysis.bounds.lemma_3_1_bound(4.0, 2.0, 0.5)
     with pytest.warns(DeprecationWarning, match="use record.value"):
         assert rec["value"] == rec.value == 2.0
 
@@ -333,10 +333,40 @@ def test_every_result_of_many_runs_exports_the_same_way(tmp_path, quiet):
 
     b = rovctl.simulate_batch(thesis_loop("ntsmc1"), 0.05, metrics_only=True, n_runs=2)
     s = rovctl.sweep("ntsmc1", vary={"b": [1.9, 2.1]}, t_final=0.05, executor="serial")
-    a = rovctl.audit.audit("sig_half", 2, 0, t_final=0.5)
+    a = rovctl.audit("sig_half", 2, 0, t_final=0.5)
     for res in (b, s, a):
         data = res.as_dict()
         text = res.to_json(tmp_path / "out.json")
         assert json.loads(text) == json.loads((tmp_path / "out.json").read_text()) == data
     assert b.as_dict()["n_runs"] == 2 and len(b.as_dict()["runs"]) == 2
     assert s.as_dict()["n_runs"] == 2 and a.as_dict()["summary"]["n_runs"] == 2
+
+
+def test_probe_surfaces_a_user_output_function_that_always_raises():
+    def out(t, x, u, p):
+        raise ZeroDivisionError("the user's bug")
+
+    sys_ = ct.nlsys(
+        lambda t, x, u, p: [u[0]], out, inputs=["a"], outputs=["y1", "y2"], states=1, name="mine"
+    )
+    with pytest.raises(
+        rovctl.core.FeedthroughError,
+        match=r"'mine' \(outputs y1, y2\).*"
+        r"ZeroDivisionError: the user's bug.*declare_feedthrough",
+    ) as info:
+        probe_feedthrough(sys_)
+    assert isinstance(info.value.__cause__, ZeroDivisionError)
+    loop = ct.interconnect([sys_], inplist=["a"], outlist=["y1"], name="loop", check_unused=False)
+    with pytest.raises(rovctl.core.FeedthroughError, match="'mine'"):
+        rovctl.simulate(loop, 0.01, dt=1e-3)
+
+
+def test_probe_keeps_a_function_defined_on_part_of_its_domain():
+    # raises where x < 0 (the origin and the drawn points with x < 0), reads u elsewhere
+    def out(t, x, u, p):
+        if x[0] <= 0:
+            raise ValueError("math domain error")
+        return [x[0] ** 0.5 + u[0]]
+
+    sys_ = ct.nlsys(lambda t, x, u, p: [0.0], out, inputs=["a"], outputs=["y"], states=1)
+    assert probe_feedthrough(sys_) == {"y": ("a",)}

@@ -9,9 +9,9 @@ import numpy as np
 import pytest
 
 import rovctl
-from rovctl.thesis import thesis_loop
+from rovctl.blocks import thesis_loop
 
-T1 = rovctl.fixed_grid(0.0, 1.0, 0.01)
+T1 = rovctl.engine.fixed_grid(0.0, 1.0, 0.01)
 KW = dict(solve_ivp_method=rovctl.ODE4, solve_ivp_kwargs={"dt": 0.01})
 
 
@@ -58,8 +58,8 @@ def test_feedthrough_follows_the_parameters_of_the_run():
 def test_a_declaration_made_after_a_run_is_used_by_the_next():
     a, loop = _gain_loop()
     rovctl.simulate(loop, 0.1, dt=0.01, x0=[1.0, 0.5])  # planned with the probe
-    rovctl.declare_feedthrough(a, {"y": ["u"]})
-    assert rovctl.plan.loop_plan(loop).parts[0].feedthrough == "declared"
+    rovctl.engine.declare_feedthrough(a, {"y": ["u"]})
+    assert rovctl.engine.loop_plan(loop).parts[0].feedthrough == "declared"
 
 
 def test_a_vector_valued_default_of_a_user_system_is_not_per_run():
@@ -106,7 +106,7 @@ def test_a_horizon_that_is_not_a_multiple_of_the_step(quiet):
 def test_an_audit_validates_every_draw_whatever_the_chunks():
     for chunk in (1, 4):
         with pytest.raises(ValueError, match="k must be >= 0"):
-            rovctl.audit.audit(
+            rovctl.audit(
                 "ntsmc1",
                 4,
                 2,
@@ -131,7 +131,7 @@ def test_code_that_branches_on_values_falls_back_to_per_run():
 
 def test_a_renamed_parameter_on_python_controls_path_warns(quiet):
     loop = rovctl.tracking_loop(
-        rovctl.ntsmc2(), derivative=rovctl.filtered_derivative(0.05, x0=-2.0)
+        rovctl.ntsmc2(), derivative=rovctl.blocks.filtered_derivative(0.05, x0=-2.0)
     )
     x0 = rovctl.default_initial_state(loop)
     with pytest.warns(DeprecationWarning, match="'tau' of 'differentiator' is deprecated"):
@@ -166,7 +166,7 @@ def test_a_loop_object_for_a_process_pool_gets_a_clear_message(quiet):
 
 
 def test_metrics_only_batches_too_large_for_memory_are_refused(monkeypatch, quiet):
-    monkeypatch.setattr(rovctl.settings, "available_memory", lambda: 50 * 2**20)
+    monkeypatch.setattr(rovctl.engine.settings, "available_memory", lambda: 50 * 2**20)
     with pytest.raises(ValueError, match="the arrays of 2000000 runs"):
         rovctl.simulate_batch(
             thesis_loop("ntsmc1"), 0.02, dt=0.01, n_runs=2_000_000, metrics_only=True
@@ -174,7 +174,7 @@ def test_metrics_only_batches_too_large_for_memory_are_refused(monkeypatch, quie
 
 
 def test_a_deprecated_key_and_its_new_name_together_are_an_error():
-    fd = rovctl.filtered_derivative(0.1, inputs=["v"])
+    fd = rovctl.blocks.filtered_derivative(0.1, inputs=["v"])
     with (
         pytest.warns(DeprecationWarning),
         pytest.raises(ValueError, match="'tau' and its new name 'fd_tau' are both given"),
@@ -183,7 +183,7 @@ def test_a_deprecated_key_and_its_new_name_together_are_an_error():
 
 
 def test_the_deprecated_dict_interface_of_a_bound_record():
-    rec = rovctl.lemma_3_1_bound(4.0, 2.0, 0.5)
+    rec = rovctl.analysis.bounds.lemma_3_1_bound(4.0, 2.0, 0.5)
     with pytest.warns(DeprecationWarning):
         assert rec.get("value") == 2.0 and "value" in rec
         assert dict(rec)["applicable"] is True

@@ -8,11 +8,12 @@ import numpy as np
 import pytest
 
 import rovctl
-from rovctl.batch import run_batch
-from rovctl.metrics import iae
-from rovctl.plan import loop_plan
-from rovctl.sampled import discretize, sampled_loop
-from rovctl.thesis import THESIS_X0, thesis_loop
+from rovctl import discretize, sampled_loop
+from rovctl.analysis import iae
+from rovctl.blocks import thesis_loop
+from rovctl.blocks.cases import THESIS_X0
+from rovctl.engine import loop_plan
+from rovctl.engine.batch import run_batch
 
 
 def _pendulum():

@@ -1,4 +1,4 @@
-"""Tests of rovctl.solvers: fixed-step Runge-Kutta solvers ode1 ... ode5."""
+"""Tests of rovctl.engine.solvers: fixed-step Runge-Kutta solvers ode1 ... ode5."""
 
 import math
 import warnings
@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from scipy.integrate import RK45, OdeSolver, solve_ivp
 
-from rovctl.solvers import (
+from rovctl.engine.solvers import (
     ODE1,
     ODE2,
     ODE3,
@@ -293,7 +293,7 @@ def test_step_larger_than_horizon_names_range():
 
 @pytest.mark.parametrize(("t0", "t1", "h"), [(0.0, 1.0, 0.25), (0.0, 1.0, 0.3), (2.0, -1.0, 0.7)])
 def test_lazy_grid_equals_the_array(t0, t1, h):
-    from rovctl.solvers import FixedGrid
+    from rovctl.engine.solvers import FixedGrid
 
     g = FixedGrid(t0, t1, h)
     arr = fixed_grid(t0, t1, h)
@@ -307,7 +307,7 @@ def test_lazy_grid_equals_the_array(t0, t1, h):
 def test_rk_step_is_the_solver_step():
     # One ODE4 step through the solver equals rk_step on the same tableau, bit for bit,
     # and is the stability polynomial of y' = lam y to rounding.
-    from rovctl.solvers import rk_step
+    from rovctl.engine.solvers import rk_step
 
     lam, h = -1.3, 0.2
     solver = ODE4(lambda t, y: lam * y, 0.0, [1.0, 2.0], 1.0, dt=h)

@@ -10,8 +10,8 @@ import numpy as np
 import pytest
 
 import rovctl
+from rovctl.blocks import thesis_loop
 from rovctl.cli import main
-from rovctl.thesis import thesis_loop
 
 VARY = {"plant_theta": (3.0, 6.0), "plant.b": (1.6, 2.4), "k": [0.5, 1.5]}
 KW = dict(vary=VARY, n_samples=6, seed=11, t_final=1.0, dt=2e-3)

@@ -10,7 +10,7 @@ import pytest
 from scipy.optimize import brentq, minimize_scalar
 
 import rovctl
-from rovctl.tuning import mismatch_ranges, parse_constraint
+from rovctl.studies.tuning import mismatch_ranges, parse_constraint
 
 K_FIXED = 4.0  # position gain; the damping gain c is tuned
 T_FINAL, DT = 8.0, 2e-2
@@ -113,7 +113,7 @@ def test_ise_optimum_from_lyapunov(unconstrained):
 def test_n_runs_counts_the_runs_simulated(monkeypatch, include_current):
     # Count the runs handed to the batch engine: n_runs must be that count (members met
     # again come from the cache and are not counted).
-    import rovctl.criteria as criteria
+    import rovctl.studies.tuning.evaluator as criteria
 
     counted = []
     run_part = criteria._run_part
@@ -137,7 +137,7 @@ def test_nonfinite_values_rank_by_the_share_of_failing_scenarios():
     # finite violation, and among such members fewer failing scenarios rank better: the
     # documented 1e6 (1 + share violating), a finite violation at most 1e3, and for the
     # objective 1e30 (1 + share).
-    from rovctl.criteria import (
+    from rovctl.studies.tuning.evaluator import (
         FINITE_VIOLATION_MAX,
         NONFINITE_VIOLATION,
         PENALTY,

@@ -18,13 +18,13 @@ from _user_systems import (
 )
 
 import rovctl
-from rovctl.thesis import thesis_loop
+from rovctl.blocks import thesis_loop
 
 DT = 1e-3
 
 
 def _iorp(loop, t_final, x0, params=None, U=0.0):
-    T = rovctl.fixed_grid(0.0, t_final, DT)
+    T = rovctl.engine.fixed_grid(0.0, t_final, DT)
     return ct.input_output_response(
         loop, T, U, x0, params=params, solve_ivp_method=rovctl.ODE4, solve_ivp_kwargs={"dt": DT}
     )
@@ -43,7 +43,7 @@ def test_simulate_equals_input_output_response_on_a_user_loop():
         assert _rel(resp.outputs, ref.outputs) <= 1e-12
         assert _rel(resp.states, ref.states) <= 1e-12
     # the plan found the feedthrough of the user's systems by probing them
-    plan = rovctl.plan.loop_plan(loop)
+    plan = rovctl.engine.loop_plan(loop)
     deps = {p.name: p.depends for p in plan.parts}
     assert deps == {"pendulum": {"angle": (), "rate": ()}, "pd": {"torque": ("angle", "rate")}}
     assert {p.feedthrough for p in plan.parts} == {"probed"}
@@ -100,7 +100,7 @@ def test_a_system_that_does_not_broadcast_runs_run_by_run_with_a_warning():
 def test_external_inputs_of_a_batch_are_those_of_simulate(inputs):
     loop = forced_pendulum_loop()
     if inputs == "grid":
-        T = rovctl.fixed_grid(0.0, 1.0, DT)
+        T = rovctl.engine.fixed_grid(0.0, 1.0, DT)
         inputs = np.sign(np.sin(7.0 * T))  # a square wave on the grid
     x0 = {"pendulum_angle": np.array([0.1, 0.6])}
     res = rovctl.simulate_batch(loop, 1.0, x0=x0, dt=DT, inputs=inputs)
@@ -138,7 +138,7 @@ def test_a_callable_input_is_python_controls_source_block():
 def test_an_array_input_follows_python_control_interpolation():
     # U on the grid, interpolated linearly at the stages exactly as input_output_response
     loop = forced_pendulum_loop()
-    T = rovctl.fixed_grid(0.0, 1.0, DT)
+    T = rovctl.engine.fixed_grid(0.0, 1.0, DT)
     U = np.sign(np.sin(7.0 * T))
     ref = _iorp(loop, 1.0, [0.1, 0.0], U=U)
     res = rovctl.simulate_batch(loop, 1.0, x0=[0.1, 0.0], dt=DT, inputs=U)
@@ -184,8 +184,8 @@ def test_sweep_of_a_user_loop_serial_and_process_pool_agree():
 def test_audit_of_a_user_plant_loop_equals_the_registered_design(quiet):
     ranges = {"plant_theta": (-3.0, 3.0), "plant_q": (-2.0, 2.0)}
     kw = dict(ranges=ranges, t_final=3.0, dt=2e-3)
-    mine = rovctl.audit.audit(user_plant_ntsmc1_loop(), 12, 8, **kw)
-    ours = rovctl.audit.audit("ntsmc1", 12, 8, **kw)
+    mine = rovctl.audit(user_plant_ntsmc1_loop(), 12, 8, **kw)
+    ours = rovctl.audit("ntsmc1", 12, 8, **kw)
     assert mine.summary["bounds"].keys() == ours.summary["bounds"].keys() == {"T_s", "T_r", "T"}
     for a, b in zip(mine.runs, ours.runs, strict=True):
         assert a["drawn"] == b["drawn"]
@@ -199,30 +199,30 @@ def test_audit_of_a_user_plant_loop_equals_the_registered_design(quiet):
 
 def test_bounds_report_of_a_user_plant_loop(quiet):
     x0 = {"plant_theta": 5.0, "plant_q": -2.0}
-    mine = rovctl.audit.bounds_report(user_plant_ntsmc1_loop(), x0=x0, t_final=4.0, warn=False)
-    ours = rovctl.audit.bounds_report("ntsmc1", t_final=4.0, warn=False)
+    mine = rovctl.bounds_report(user_plant_ntsmc1_loop(), x0=x0, t_final=4.0, warn=False)
+    ours = rovctl.bounds_report("ntsmc1", t_final=4.0, warn=False)
     assert mine["bounds"]["T_s"]["value"] == ours["bounds"]["T_s"]["value"]
     assert mine["measured"] == pytest.approx(ours["measured"])
 
 
 def test_audit_of_a_loop_without_a_rovctl_controller_says_so():
     with pytest.raises(ValueError, match="holds no rovctl controller"):
-        rovctl.audit.audit(pendulum_loop(), 2, 0, ranges={"pendulum_angle": (0, 1)})
+        rovctl.audit(pendulum_loop(), 2, 0, ranges={"pendulum_angle": (0, 1)})
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", rovctl.TheoremConditionWarning)
         loop = user_plant_ntsmc1_loop()
     with pytest.raises(ValueError, match="ranges: give the draws"):
-        rovctl.audit.audit(loop, 2, 0)
+        rovctl.audit(loop, 2, 0)
 
 
 def test_user_signal_functions_returning_numpy_scalars(quiet):
-    # rovctl.reference(np.sin) and a disturbance written with np.sin return NumPy scalars;
+    # rovctl.blocks.reference(np.sin) and a disturbance written with np.sin return NumPy scalars;
     # the scalar path of simulate once crashed on them in sgn (numpy.bool_ does not
     # subtract). Both engines must run them and agree.
     loop = rovctl.tracking_loop(
         rovctl.ntsmc2(),
-        reference=rovctl.reference(np.sin),
-        disturbance=rovctl.time_disturbance(lambda t: 0.1 * np.sin(3.0 * t)),
+        reference=rovctl.blocks.reference(np.sin),
+        disturbance=rovctl.blocks.time_disturbance(lambda t: 0.1 * np.sin(3.0 * t)),
     )
     x0 = {"plant_theta": 1.0, "plant_q": 0.0}
     one = rovctl.simulate(loop, 1.0, x0=x0, dt=1e-2)

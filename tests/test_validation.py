@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 import rovctl
-from rovctl.thesis import thesis_loop
+from rovctl.blocks import thesis_loop
 
 
 @pytest.mark.parametrize("value", [math.nan, math.inf, -math.inf])
@@ -29,7 +29,7 @@ def test_plant_b_zero():
         rovctl.rov_pitch_plant(b=0.0)
 
 
-@pytest.mark.parametrize("design", sorted(rovctl.CONTROLLERS))
+@pytest.mark.parametrize("design", sorted(rovctl.blocks.CONTROLLERS))
 @pytest.mark.parametrize(
     "kwargs,match",
     [

@@ -1,0 +1,780 @@
+r"""How a signal converges, measured: settling to a band, reaching time, convergence type.
+
+:func:`classify_convergence` tells finite-time, exponential and polynomial convergence
+apart from a sampled record, or says it cannot. It works on the *envelope*
+:math:`E(t) = \max_{\tau \ge t}|x(\tau)|` (the smallest band the signal stays in from t
+on; non-increasing, and the quantity a settling time is defined by) and on the times
+:math:`t_i` at which :math:`E` crosses equally spaced logarithmic levels
+:math:`L_i = A\,10^{-i\delta}`:
+
+============  ===============================  ========================================
+convergence   envelope                         gaps :math:`t_{i+1}-t_i`
+============  ===============================  ========================================
+finite time   :math:`\propto (T - t)^q`        shrink, ratio :math:`10^{-\delta/q}`
+exponential   :math:`\propto e^{-\lambda t}`   constant, :math:`\delta\ln 10/\lambda`
+polynomial    :math:`\propto (t + c)^{-p}`     grow, ratio :math:`10^{\delta/p}`
+============  ===============================  ========================================
+
+So the slope :math:`\kappa` of :math:`\log_{10}(\text{gap})` per decade of decay is
+:math:`-1/q`, 0 or :math:`1/p` (the offset c cancels in the gaps).
+
+The gauge, step by step:
+
+1. **The floor** is what limits the record, not where it happens to end: the level the
+   caller states, the chattering amplitude (over the last 10 % of the record the signal
+   oscillates about zero, at the solver step's scale or slower, in a band that no longer
+   shrinks; twice that band, as the amplitude settles from above) and the precision of a
+   double (:math:`10^{-13}` of the start). A tail that is still decaying is never a
+   floor, however slowly it decays. A tail that stops decaying without oscillating is a
+   residual offset: "not converging" at 1 % of the start or more (as is a band of that
+   size whose peaks have stopped shrinking), "undetermined" below.
+2. **The levels** run from the start down to one decade above the floor (25 times a
+   chattering floor, which adds to the decay near it), or to the end of the record if it
+   ends higher; fewer than ``min_decades`` decades give "undetermined". The crossing
+   times are read off the envelope through its corners (the peaks of an oscillating
+   decay, every sample of a monotone one); levels inside one stair of the envelope count
+   once; the last 5 % of the record (where the envelope is the maximum of too few
+   samples) and a final flank after an oscillation's last peak are left out. A gap of
+   less than one sample is not resolved: skipped at the start, counted as "unresolved
+   decades" at the end; fewer than four resolved gaps give "undetermined" (a decay faster
+   than the sampling is no evidence of its kind).
+3. **The kind is the asymptotic one**, judged from the last half of those decades (the
+   tail): the time per decade against the decade, fitted by weighted least squares,
+   gives :math:`\kappa` and its standard error. If the tail's two quarters disagree (by
+   more than 20 %, or than three standard errors), the trend is still changing: the
+   transient is not over, the tail is shorter than it, and the answer is
+   "undetermined". (Two accelerating quarters are one kind: the sampling bends the later
+   one.) Exponents are read from the tail's first quarter, the farther from the floor.
+4. **The decision**: :math:`\kappa > \max(3\,\mathrm{se}, 0.02)` is polynomial, *if*
+   the gaps keep growing to the end (over the tail's last third of crossings the slope,
+   plus three standard errors, is at least half of :math:`\kappa`: a fast exponential
+   giving way to a slower one late in the record grows the gaps over the tail too, then
+   spaces the last crossings evenly again);
+   :math:`\kappa < -\max(3\,\mathrm{se}, 0.02)` is finite time, *if* the envelope also
+   reaches the floor and stays there for the last 10 % of the record, no later than the
+   accelerating decay puts its zero, and, if the signal crosses zero above the floor, it
+   does so at least three times with shrinking half-turns (a spiral into the origin, not
+   a damped oscillation's last flank); :math:`|\kappa| \le \max(3\,\mathrm{se}, 0.005)`
+   with :math:`|\kappa| + 2\,\mathrm{se} \le 0.05` is exponential; anything else is
+   "undetermined". A trend must also change the time per decade by a factor
+   :math:`10^{0.25}` over the decades read (:math:`|\kappa| D \ge 0.25`). So a slow
+   tail is never called exponential (a polynomial exponent
+   would have to exceed 200), and a decay is called finite-time only when it accelerates
+   *and* ends on the floor. The tests generate families of each kind, with chattering
+   floors, offsets and mixed transients (``tests/test_convergence_families.py``).
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+from dataclasses import asdict, dataclass, field
+
+import numpy as np
+
+from .metrics import settling_time
+
+__all__ = [
+    "KINDS",
+    "ConvergenceResult",
+    "classify_convergence",
+    "classify_response",
+    "measured_settling",
+    "reaching_time",
+]
+
+KINDS = ("finite-time", "exponential", "polynomial", "not converging", "undetermined")
+"""The possible values of ``kind`` of :class:`ConvergenceResult`."""
+
+_TINY = 1e-300
+
+
+@dataclass(frozen=True)
+class ConvergenceResult:
+    r"""Result of :func:`classify_convergence`.
+
+    Attributes
+    ----------
+    kind : str
+        One of :data:`KINDS`.
+    rate : float or None
+        Exponential rate :math:`\lambda` (1/s) in :math:`|x| \propto e^{-\lambda t}`
+        (kind "exponential").
+    exponent : float or None
+        Polynomial exponent :math:`p` in :math:`|x| \propto t^{-p}` (kind "polynomial"),
+        or the exponent :math:`q` in :math:`|x| \propto (T - t)^q` (kind "finite-time").
+    settle_time : float or None
+        Kind "finite-time": the time (s) the envelope reaches the floor band.
+    floor : float or None
+        The floor level used (given, or estimated), in the signal's unit.
+    evidence : str
+        One sentence saying why.
+    reason : str
+        The same as a code, for programs: ``'exponential'``, ``'polynomial'``,
+        ``'finite_time'``, ``'finite_time_unresolved'``, ``'no_decay'``,
+        ``'band_floor'``, ``'too_short'``, ``'zero_signal'``, ``'too_few_decades'``,
+        ``'too_few_crossings'``, ``'tail_unsettled'``, ``'ambiguous_trend'``,
+        ``'no_floor'``, ``'floor_time_mismatch'``.
+    details : dict
+        Numbers behind the decision: decades of decay, level step, gap slope
+        ``kappa`` per decade and its standard error, crossings used, ...
+    """
+
+    kind: str
+    rate: float | None = None
+    exponent: float | None = None
+    settle_time: float | None = None
+    floor: float | None = None
+    evidence: str = ""
+    details: dict = field(default_factory=dict)
+    reason: str = ""
+
+    def as_dict(self) -> dict:
+        """Return the fields as a plain dict (for JSON)."""
+        return asdict(self)
+
+
+def _crossings(t, env, levels):
+    """Return the times the non-increasing ``env`` first drops to each level (log-interp)."""
+    neg = -env  # non-decreasing
+    idx = np.searchsorted(neg, -levels, side="left")  # first j with env[j] <= level
+    out = np.full(levels.size, np.nan)
+    ok = (idx > 0) & (idx < env.size)
+    j = idx[ok]
+    hi = np.log(np.maximum(env[j - 1], _TINY))
+    lo = np.log(np.maximum(env[j], _TINY))
+    lv = np.log(levels[ok])
+    frac = np.where(hi > lo, (hi - lv) / np.where(hi > lo, hi - lo, 1.0), 0.0)
+    out[ok] = t[j - 1] + np.clip(frac, 0.0, 1.0) * (t[j] - t[j - 1])
+    out[idx == 0] = t[0]
+    return out
+
+
+_PRECISION = 1e-13
+"""Relative precision floor of a double-precision record."""
+_MARGIN = 10.0
+"""The levels stop this factor above the floor (the approach to a floor bends the gaps)."""
+_MARGIN_CHATTER = 25.0
+"""... and this factor above a chattering floor, which adds to the decay near it (at a
+level L it lengthens the time per decade by about floor / L)."""
+_KAPPA_MIN = 0.02
+"""Smallest gap slope per decade the gauge calls a trend (exponents up to 50)."""
+_TREND_MIN = 0.25
+"""Least change of log10(time per decade) over the decades read that names a trend."""
+_KAPPA_EXP = 0.05
+"""Exponential: the tail's slope with two standard errors within this of 0, and ..."""
+_KAPPA_FLAT = 0.005
+"""... the slope itself within three standard errors, or this, of 0."""
+
+
+def classify_convergence(
+    t,
+    x,
+    *,
+    floor: float | None = None,
+    min_decades: float = 2.0,
+) -> ConvergenceResult:
+    r"""Classify how a sampled signal converges to zero (see the module for the method).
+
+    Parameters
+    ----------
+    t : array_like, shape (n,)
+        Strictly increasing sample times, s.
+    x : array_like, shape (n,) or (m, n)
+        The signal; for several components (m, n) the largest absolute component at each
+        time is used (an infinity norm). Classify errors one at a time where one of them
+        may mask another (a chattering velocity error over a smooth position error).
+    floor : float, optional
+        Numerical floor, in the signal's unit (> 0): the signal counts as "at zero" once
+        its envelope is at or below it. Default: what limits the record, measured from it
+        (the chattering amplitude, else the precision of a double); a stated floor below
+        that is raised to it.
+    min_decades : float, default 2
+        Decades of decay above the floor needed before a type is named; > 0.
+
+    Returns
+    -------
+    ConvergenceResult
+        Kind, rate / exponent / settling time, the floor used and the evidence.
+
+    Raises
+    ------
+    ValueError
+        If ``t`` is not 1-D, finite and strictly increasing, ``x`` does not match it or
+        is not finite, or ``floor`` / ``min_decades`` is not a finite number > 0.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from rovctl.analysis.convergence import classify_convergence
+    >>> t = np.linspace(0.0, 20.0, 2001)
+    >>> r = classify_convergence(t, 3.0 * np.exp(-0.5 * t))
+    >>> r.kind, round(r.rate, 3)
+    ('exponential', 0.5)
+    >>> r = classify_convergence(t, (1.0 + t) ** -2.0)
+    >>> r.kind, round(r.exponent, 2)
+    ('polynomial', 2.0)
+    >>> classify_convergence(t, np.maximum(8.0 - t, 0.0) ** 2).kind
+    'finite-time'
+    >>> classify_convergence(t, np.sin(t)).kind
+    'not converging'
+    >>> classify_convergence(t[:5], np.exp(-t[:5])).kind
+    'undetermined'
+    """
+    t, x, a = _validated(t, x, floor, min_decades)
+    n = t.size
+    if n < 16:
+        return ConvergenceResult(
+            "undetermined",
+            reason="too_short",
+            evidence=f"too short a record ({n} samples; at least 16 needed)",
+        )
+    env = np.maximum.accumulate(a[::-1])[::-1]
+    amp = float(env[0])
+    if amp == 0.0:
+        return ConvergenceResult(
+            "undetermined", reason="zero_signal", evidence="the signal is identically zero"
+        )
+    q = max(1, n // 4)
+    head, tail = float(a[:q].max()), float(a[-q:].max())
+    details: dict = {"amplitude": amp, "tail_to_head": tail / head if head > 0 else math.inf}
+    if head == 0.0 or tail >= 0.9 * head:
+        return ConvergenceResult(
+            "not converging",
+            reason="no_decay",
+            evidence=(
+                f"the largest |x| over the last quarter ({tail:.3g}) is "
+                f"{tail / head if head else math.inf:.2f} times that over the first quarter"
+            ),
+            details=details,
+        )
+    found = _record_floor(t, x, a, env, amp, floor, details)
+    if isinstance(found, ConvergenceResult):
+        return found
+    level_floor = found
+    i90 = int(0.9 * (n - 1))
+    hit = np.flatnonzero(env <= level_floor)
+    reached = bool(hit.size and hit[0] <= i90)
+    t_floor = float(t[hit[0]]) if hit.size else None
+    # The suffix max is biased low over the record's last stretch (the max of fewer
+    # samples, e.g. between an oscillation's last peak and its unseen next one).
+    margin = _MARGIN_CHATTER if details["floor_source"] == "chattering" else _MARGIN
+    low = max(margin * level_floor, float(env[int(0.95 * (n - 1))]), _last_flank(a, env))
+    details["floor_reached"] = reached
+    decades = math.log10(amp / low) if low < amp else 0.0
+    details["decades"] = decades
+    if decades < min_decades:
+        return ConvergenceResult(
+            "undetermined",
+            floor=level_floor,
+            reason="too_few_decades",
+            evidence=(
+                f"only {decades:.2f} decades of decay above the floor of {level_floor:.3g} "
+                f"(at least {min_decades:g} needed)"
+            ),
+            details=details,
+        )
+    # Read the envelope down to the lowest level only (below it, the floor's own peaks
+    # would be corners). Clipped just below it, so that a sample under the lowest level
+    # is a corner only where no later sample reaches that level.
+    base = low * (1.0 - 1e-9)
+    env_c = np.maximum(env, base)
+    corner = _corners(np.maximum(a, base), env_c, x)
+    ctx = _Context(
+        t, env_c, corner, amp, decades, level_floor, t_floor, reached, floor is not None, x
+    )
+    res = _from_levels(ctx, 32, dict(details))
+    if res.reason == "too_few_crossings":
+        # Few resolved gaps (a fast drop): coarser levels, each spanning more samples.
+        res = _from_levels(ctx, 12, dict(details))
+    return res
+
+
+def _validated(t, x, floor, min_decades):
+    """Check the arguments; return (t, signed x or None, |x|)."""
+    t = np.asarray(t, dtype=float)
+    xa = np.asarray(x, dtype=float)
+    if t.ndim != 1:
+        raise ValueError(f"t must be 1-D, got shape {t.shape}")
+    if xa.ndim == 2:
+        if xa.shape[1] != t.size:
+            raise ValueError(f"x must have {t.size} samples on its last axis, got {xa.shape}")
+        a = np.max(np.abs(xa), axis=0) if xa.shape[0] else np.zeros(t.size)
+        signed = xa[0] if xa.shape[0] == 1 else None
+    elif xa.ndim == 1:
+        if xa.size != t.size:
+            raise ValueError(f"x must have {t.size} samples, got {xa.size}")
+        a, signed = np.abs(xa), xa
+    else:
+        raise ValueError(f"x must be 1-D or 2-D, got shape {xa.shape}")
+    if not (np.all(np.isfinite(t)) and np.all(np.isfinite(a))):
+        raise ValueError("t and x must be finite")
+    if t.size >= 2 and np.any(np.diff(t) <= 0):
+        raise ValueError("t must be strictly increasing")
+    if floor is not None:
+        floor = float(floor)
+        if not (math.isfinite(floor) and floor > 0):
+            raise ValueError(f"floor must be a finite number > 0, got {floor!r}")
+    if not (math.isfinite(min_decades) and min_decades > 0):
+        raise ValueError(f"min_decades must be > 0, got {min_decades!r}")
+    return t, signed, a
+
+
+def _runs(c: np.ndarray):
+    """Start and stop positions in ``c`` of its runs of consecutive indices."""
+    ends = np.flatnonzero(np.diff(c) > 1)
+    return np.concatenate(([0], ends + 1)), np.concatenate((ends, [c.size - 1]))
+
+
+def _last_flank(a: np.ndarray, env: np.ndarray) -> float:
+    """Return the last peak's level if the record ends on the flank after it, else 0.
+
+    Below an oscillation's last peak the envelope follows the flank down to the record's
+    end (the next peak is never seen): that stretch is no decay. A final run of the
+    signal being its own future maximum that is shorter than the flat stretch before it
+    is such a flank; a long final run is a monotone decay and is read to its end.
+    """
+    c = np.flatnonzero(a >= env)
+    if c.size < 3:
+        return 0.0
+    starts, stops = _runs(c)
+    if starts.size < 2:
+        return 0.0
+    final = c[stops[-1]] - c[starts[-1]]
+    flat_before = c[starts[-1]] - c[stops[-2]]
+    return float(a[c[starts[-1]]]) if final < flat_before else 0.0
+
+
+def _corners(a: np.ndarray, env: np.ndarray, x: np.ndarray | None = None) -> np.ndarray:
+    """Return the samples the envelope is read through: its peaks, and monotone stretches.
+
+    The signal is its own future maximum (``a == env``) in runs: a monotone decay is one
+    run; an oscillating decay has a run down each flank after a peak, then a flat stretch
+    of the envelope until the next peak. A run followed by a flat stretch longer than
+    itself keeps only its first sample (the peak), so the envelope runs from peak to peak;
+    so does a run after which the signal ``x`` (when given, one component) has changed
+    sign: that run is the flank of an oscillation towards its zero crossing.
+    """
+    c = np.flatnonzero(a >= env)
+    if c.size < 3:
+        return c
+    starts, stops = _runs(c)
+    length = c[stops] - c[starts]
+    flat = np.concatenate((c[starts[1:]] - c[stops[:-1]], [0]))
+    whole = flat <= length
+    if x is not None and starts.size > 1:
+        peaks = np.sign(x[c[starts]])
+        whole[:-1] &= peaks[1:] == peaks[:-1]
+    keep = np.repeat(whole, stops - starts + 1)  # each sample of a run kept whole
+    keep[starts] = True
+    return c[keep]
+
+
+def _oscillates(x, a) -> tuple[bool, dict]:
+    """Whether a window of the record oscillates about zero: sign changes or reversals."""
+    crossings = int(np.count_nonzero(x[:-1] * x[1:] < 0.0)) if x is not None else 0
+    da = np.diff(a)
+    reversals = float(np.mean(da[:-1] * da[1:] < 0.0)) if da.size > 1 else 0.0
+    return crossings >= 4 or reversals >= 0.1, {
+        "zero_crossings": crossings,
+        "reversal_rate": reversals,
+    }
+
+
+def _record_floor(t, x, a, env, amp, floor, details):
+    """Return the floor, or the result if the record ends in a band.
+
+    See step 1 of the module's method: the stated floor, the chattering amplitude, the
+    precision of a double; a non-shrinking tail that does not oscillate is a residual.
+    """
+    n = t.size
+    i80, i90 = int(0.8 * (n - 1)), int(0.9 * (n - 1))
+    window = slice(i90, n)
+    osc, info = _oscillates(None if x is None else x[window], a[window])
+    details |= info
+    band = float(env[i90])
+    chatter = osc and env[i80] <= 3.0 * band
+    residual = (not osc) and env[i80] <= (1.0 + 1e-3) * float(env[-1])
+    precision = _PRECISION * amp
+    stated = floor if floor is not None else 0.0
+    # "not converging" needs a band that has stopped shrinking (a ripple riding on a
+    # decay that goes on is no band)
+    stopped = residual or float(a[i80:i90].max()) <= 1.1 * band
+    if (chatter or residual) and band > max(stated, precision):
+        if band >= 1e-2 * amp and stopped:
+            details["residual"] = band
+            return ConvergenceResult(
+                "not converging",
+                reason="band_floor",
+                evidence=(
+                    f"the envelope settles into a band of {band:.3g} ({100 * band / amp:.2g} "
+                    "% of its start) and stays there"
+                ),
+                details=details,
+            )
+        if residual:
+            details["residual"] = band
+            return ConvergenceResult(
+                "undetermined",
+                reason="residual",
+                evidence=(
+                    f"the envelope stops decaying at {band:.3g} without oscillating (a "
+                    "residual offset, not a numerical floor): what it does below that the "
+                    "record cannot tell; state the floor if this level is one"
+                ),
+                details=details,
+            )
+    candidates = {"stated": stated, "precision": precision}
+    if chatter:
+        candidates["chattering"] = 2.0 * band  # its amplitude settles from above
+    source = max(candidates, key=candidates.get)
+    details["floor_source"] = source
+    return float(candidates[source])
+
+
+@dataclass(frozen=True)
+class _Context:
+    t: np.ndarray
+    env: np.ndarray
+    corner: np.ndarray
+    amp: float
+    decades: float
+    level_floor: float
+    t_floor: float | None
+    reached: bool
+    stated: bool
+    x: np.ndarray | None = None
+
+
+def _wfit(x: np.ndarray, y: np.ndarray, w: np.ndarray) -> tuple[float, float]:
+    """Weighted least-squares slope of y on x and its standard error."""
+    if x.size < 2:
+        return 0.0, math.inf
+    xm, ym = float(w @ x / w.sum()), float(w @ y / w.sum())
+    sxx = float(w @ (x - xm) ** 2)
+    if sxx <= 0.0:
+        return 0.0, math.inf
+    slope = float(w @ ((x - xm) * (y - ym)) / sxx)
+    resid = y - ym - slope * (x - xm)
+    s2 = float(w @ resid**2) / max(x.size - 2, 1)
+    return slope, math.sqrt(s2 / sxx)
+
+
+def _from_levels(ctx: _Context, nlev: int, details: dict) -> ConvergenceResult:
+    """Classify from the crossing times of ``nlev`` logarithmic levels (steps 2-4)."""
+    t, env = ctx.t, ctx.env
+    delta = ctx.decades / nlev
+    dec = delta * np.arange(1, nlev + 1)  # decades below the start
+    levels = ctx.amp * 10.0**-dec
+    # Crossings of the envelope through its corners (the samples where the signal is its
+    # own future maximum): through an oscillation's peaks rather than along its stairs.
+    corner = ctx.corner
+    tc = _crossings(t[corner], env[corner], levels)
+    good = np.isfinite(tc)
+    # Levels inside one stair (between two corners) share one interpolated segment: keep
+    # the first of them, so that each point of the fit spans at least one stair.
+    seg = np.searchsorted(-env[corner], -levels, side="left")
+    first = np.concatenate(([True], seg[1:] != seg[:-1])) & good
+    dec, tc = dec[first], tc[first]
+    gaps, span = np.diff(tc), np.diff(dec)
+    dt_loc = np.interp(tc[:-1], t[1:], np.diff(t)) if gaps.size else gaps
+    # A gap under one sample is not resolved: skip such gaps at the start (a
+    # transient faster than the sampling) and count those at the end (a decay that
+    # accelerates past the sampling).
+    resolved = gaps >= dt_loc
+    ok = np.flatnonzero(resolved)
+    stop = int(ok[-1]) + 1 if ok.size else 0
+    use = ok
+    unresolved = float(dec[-1] - dec[stop]) if dec.size else 0.0
+    details |= {"delta": delta, "crossings": int(tc.size), "gaps_used": int(use.size)}
+    details["unresolved_decades"] = unresolved
+
+    def result(kind, reason, evidence, **kw):
+        return ConvergenceResult(
+            kind, floor=ctx.level_floor, reason=reason, evidence=evidence, details=details, **kw
+        )
+
+    if use.size < 4:
+        # Too few resolved gaps to show a trend: a decay faster than the sampling is no
+        # evidence of its kind (an exponential sampled coarsely falls as fast).
+        return result(
+            "undetermined",
+            "too_few_crossings",
+            f"only {use.size} resolved level crossings"
+            + (
+                f" ({unresolved:.1f} decades fall faster than the sampling resolves)"
+                if unresolved > 0
+                else ""
+            ),
+        )
+    # Time per decade against the decade it is spent in; the tail is the last half of the
+    # decades (at least four points), its two halves the quarters.
+    x = 0.5 * (dec[use] + dec[use + 1])
+    y = np.log10(gaps[use] / span[use])
+    w = span[use]
+    tail = min(int(np.searchsorted(x, 0.5 * x[-1] + 0.5 * x[0])), use.size - 4)
+    xt, yt, wt = x[tail:], y[tail:], w[tail:]
+    kappa, se = _wfit(xt, yt, wt)
+    # The quarters are compared on the gaps of two samples or more where the tail has
+    # four of them: sampling bends shorter ones (an accelerating decay's last levels).
+    fine = gaps[use][tail:] >= 2.0 * dt_loc[use][tail:]
+    if np.count_nonzero(fine) >= 4:
+        xt, yt, wt = xt[fine], yt[fine], wt[fine]
+    mid = max(2, min(xt.size - 2, int(np.searchsorted(xt, 0.5 * (xt[0] + xt[-1])))))
+    k_3, se_3 = _wfit(xt[: mid + 1], yt[: mid + 1], wt[: mid + 1])
+    k_4, se_4 = _wfit(xt[mid - 1 :], yt[mid - 1 :], wt[mid - 1 :])
+    details |= {"kappa": kappa, "kappa_se": se, "kappa_quarters": [k_3, k_4]}
+    k_h = _wfit(x[: tail + 1], y[: tail + 1], w[: tail + 1])[0]
+    details["kappa_head"] = k_h
+    # The exponent: from the tail's first quarter, the farther from the floor (which bends
+    # the last one); the quarters agree within 20 % (below).
+    k_exp = k_3
+    details["kappa_exponent"] = k_exp
+    hyp = math.hypot(se_3, se_4) if math.isfinite(se_3 + se_4) else 0.0
+    # Both quarters accelerating is one kind: the sampling bends the later one, by more
+    # the faster the decay (the levels it crosses within a sample or two).
+    accelerating = max(k_3, k_4) < -max(3.0 * hyp, _KAPPA_MIN)
+    if not accelerating and abs(k_4 - k_3) > max(
+        _KAPPA_MIN, 0.2 * max(abs(k_3), abs(k_4)), 3.0 * hyp
+    ):
+        return result(
+            "undetermined",
+            "tail_unsettled",
+            f"the tail's trend is still changing (kappa {k_3:.2f} then {k_4:.2f} per decade "
+            "over its two quarters): the record is too short to show the asymptotic kind",
+        )
+    # A trend must also change the time per decade by a factor 10^0.25 (1.8) over the
+    # decades read: a slope of 0.03/decade over 3 decades is no evidence of a kind.
+    sig = max(3.0 * se, _KAPPA_MIN, _TREND_MIN / ctx.decades)
+    flat = abs(kappa) <= max(3.0 * se, _KAPPA_FLAT) and abs(kappa) + 2.0 * se <= _KAPPA_EXP
+    if kappa < -sig or (unresolved >= 1.0 and kappa < -max(2.0 * se, _KAPPA_MIN, sig / 2)):
+        g_last = 10.0 ** (yt[-1] + kappa * (dec[stop] - xt[-1]))  # s per decade, at the end
+        extrap = float(tc[stop] + g_last / (-kappa * math.log(10.0)))
+        return _finite_time(ctx, result, kappa, k_exp, extrap, details)
+    if kappa > sig:
+        # Growing gaps of a polynomial grow geometrically to the end: log(gap) rises on a
+        # straight line in the decade. A decay that slowed down within the record (a fast
+        # exponential giving way to a slower one) shows growing gaps over the tail too,
+        # but their growth stops: the last crossings are evenly spaced again.
+        n_end = max(4, xt.size // 3)
+        k_end, se_end = _wfit(xt[-n_end:], yt[-n_end:], wt[-n_end:])
+        details |= {"kappa_end": k_end, "kappa_end_se": se_end}
+        if k_end + 3.0 * se_end < 0.5 * kappa:
+            return result(
+                "undetermined",
+                "tail_unsettled",
+                f"the time per decade grows over the tail (kappa = {kappa:.2f}/decade) but "
+                f"stops growing over its last {n_end} crossings (kappa = {k_end:.2f} ± "
+                f"{se_end:.2f}): the decay slowed down within the record, too late to tell "
+                "a polynomial tail from a slower exponential",
+            )
+        p = 1.0 / k_exp
+        return result(
+            "polynomial",
+            "polynomial",
+            f"the time per decade grows over the tail (kappa = {kappa:.2f}/decade): "
+            f"|x| ~ t^-{p:.3g}",
+            exponent=p,
+        )
+    if flat:
+        sel = np.append(use[tail:], use[-1] + 1)
+        lam = -np.polyfit(tc[sel], -dec[sel] * math.log(10.0), 1)[0]
+        return result(
+            "exponential",
+            "exponential",
+            f"constant time per decade over the tail (kappa = {kappa:.3f} ± {se:.3f}"
+            f"/decade): |x| ~ e^-{lam:.4g} t"
+            + (f", down to a floor of {ctx.level_floor:.3g}" if ctx.reached else ""),
+            rate=float(lam),
+        )
+    return result(
+        "undetermined",
+        "ambiguous_trend",
+        f"the trend of the level-crossing gaps is ambiguous (kappa = {kappa:.2f} ± "
+        f"{se:.2f} per decade)",
+    )
+
+
+def _turns(ctx: _Context):
+    """Return the zero crossings above the lowest level and the last/first half-turn.
+
+    None without sign information or without crossings.
+    """
+    if ctx.x is None:
+        return None
+    env = ctx.env
+    below = np.flatnonzero(env <= env[-1] * (1.0 + 1e-6))
+    end = int(below[0]) if below.size else env.size
+    x = ctx.x[: max(end, 1)]
+    z = np.flatnonzero(x[:-1] * x[1:] < 0.0)
+    if z.size == 0:
+        return None
+    gaps = np.diff(ctx.t[z])
+    ratio = float(gaps[-1] / gaps[0]) if gaps.size >= 2 and gaps[0] > 0 else 1.0
+    return int(z.size), ratio
+
+
+def _finite_time(ctx, result, kappa, k_exp, extrap, details):
+    """Name an accelerating tail finite-time if it ends on the floor when the decay says."""
+    if not ctx.reached:
+        return result(
+            "undetermined",
+            "no_floor",
+            "accelerating decay, but the envelope does not reach the given floor"
+            if ctx.stated
+            else "accelerating decay, but the record ends before it reaches a floor",
+        )
+    turns = _turns(ctx)
+    if turns is not None:
+        details["zero_crossings_above_floor"] = turns[0]
+        if turns[0] < 3 or turns[1] > 0.5:
+            # A damped oscillation's last flank dives to a zero crossing: an oscillating
+            # decay is finite-time only if its turns shrink (a spiral into the origin).
+            return result(
+                "undetermined",
+                "oscillation",
+                f"the decay oscillates ({turns[0]} zero crossings above the floor"
+                + (f", last half-turn {turns[1]:.2f} of the first" if turns[0] >= 3 else "")
+                + "): an accelerating flank, not shrinking turns",
+            )
+    details["extrapolated_T"] = extrap
+    t_ref = ctx.t_floor if ctx.t_floor is not None else extrap
+    span = extrap - float(ctx.t[0])
+    if t_ref > extrap + 0.25 * span:
+        # A transient (a plateau of the envelope, then a faster drop) can shrink the gaps
+        # too; a finite-time decay must reach the floor no later than it puts its zero.
+        return result(
+            "undetermined",
+            "floor_time_mismatch",
+            f"accelerating decay (kappa = {kappa:.2f}/decade), but the floor is reached at "
+            f"{t_ref:.3g} s, well after the extrapolated zero at {extrap:.3g} s",
+        )
+    qexp = -1.0 / k_exp if k_exp < 0 else -1.0 / kappa
+    return result(
+        "finite-time",
+        "finite_time",
+        f"the time per decade shrinks over the tail (kappa = {kappa:.2f}/decade, |x| ~ "
+        f"(T-t)^{qexp:.2g}) and the envelope reaches the floor of {ctx.level_floor:.3g} "
+        "and stays",
+        exponent=qexp,
+        settle_time=t_ref,
+    )
+
+
+# --- measured settling of responses -----------------------------------------------------
+
+
+def _signal(response, signal: str):
+    if getattr(response, "outputs", None) is None:
+        raise ValueError(
+            "response has no time series (a metrics-only batch); pass settling={signal: tol} "
+            "to rovctl.simulate_batch and read metrics['settle_<signal>']"
+        )
+    labels = list(getattr(response, "output_labels", []) or [])
+    if signal not in labels:
+        raise ValueError(f"signal {signal!r} is not an output of the response; have {labels}")
+    y = np.asarray(response.outputs, dtype=float)
+    i = labels.index(signal)
+    if y.ndim == 1:  # a squeezed single-output response
+        return np.asarray(response.time, dtype=float), y
+    return np.asarray(response.time, dtype=float), (y[i] if y.ndim == 2 else y[:, i, :])
+
+
+def measured_settling(response, signal: str, tol: float):
+    """Settling time of a named output of a response to the band ``|y| <= tol``.
+
+    Wraps :func:`rovctl.analysis.settling_time`: the first sample time after which the
+    signal stays inside the band until the end of the run (``inf`` if it ends outside).
+
+    Parameters
+    ----------
+    response : control.TimeResponseData or batch result
+        A response with ``time``, ``outputs`` and ``output_labels`` (as from
+        :func:`rovctl.simulate`), or a batch result whose ``outputs`` have shape
+        (n_runs, n_outputs, n_times).
+    signal : str
+        Output name, e.g. ``'e1'``, ``'e2'``, ``'s'``.
+    tol : float
+        Half-width of the band, in the signal's unit; > 0.
+
+    Returns
+    -------
+    float or numpy.ndarray
+        Settling time in s; shape (n_runs,) for a batch result.
+
+    Examples
+    --------
+    >>> import numpy as np, control as ct
+    >>> from rovctl.analysis.convergence import measured_settling
+    >>> t = np.linspace(0.0, 10.0, 1001)
+    >>> resp = ct.TimeResponseData(t, np.exp(-t)[None], output_labels=["e1"], issiso=False)
+    >>> round(measured_settling(resp, "e1", 1e-2), 2)  # ln(100) = 4.605...
+    4.61
+    """
+    if not (isinstance(tol, (int, float, np.floating)) and math.isfinite(tol) and tol > 0):
+        raise ValueError(f"tol must be a finite number > 0, got {tol!r}")
+    if not isinstance(signal, str):
+        raise ValueError(f"signal must be an output name (str), got {signal!r}")
+    t, y = _signal(response, signal)
+    return settling_time(t, y, float(tol))
+
+
+def reaching_time(response, signal: str = "s", tol: float | None = None):
+    """Reaching time of the sliding variable: settling time of ``s`` to ``|s| <= tol``.
+
+    The same call as :func:`measured_settling` with the sliding variable as the default
+    signal.
+
+    Parameters
+    ----------
+    response : control.TimeResponseData or batch result
+        As for :func:`measured_settling`.
+    signal : str, default 's'
+        Name of the sliding-variable output.
+    tol : float
+        Band half-width for ``s``; > 0. (Passing it second, ``reaching_time(resp,
+        1e-3)``, the former order, still works with a deprecation warning.)
+
+    Returns
+    -------
+    float or numpy.ndarray
+        Reaching time in s (``inf`` if ``s`` ends outside the band).
+    """
+    if not isinstance(signal, str):
+        warnings.warn(
+            "reaching_time(response, tol) is deprecated; use reaching_time(response, "
+            "signal, tol) (the order of measured_settling)",
+            DeprecationWarning,
+            stacklevel=2,
+        )
+        signal, tol = ("s" if tol is None else tol), signal
+    if tol is None:
+        raise TypeError("reaching_time: tol (the band half-width) is required")
+    return measured_settling(response, signal, tol)
+
+
+def classify_response(
+    response, signal: str, *, floor: float | None = None, min_decades: float = 2.0
+) -> ConvergenceResult | list[ConvergenceResult]:
+    """Apply :func:`classify_convergence` to a named output of a response.
+
+    Parameters
+    ----------
+    response : control.TimeResponseData or batch result
+        As for :func:`measured_settling`.
+    signal : str
+        Output name.
+    floor : float, optional
+        Numerical floor, see :func:`classify_convergence`.
+    min_decades : float, default 2
+        See :func:`classify_convergence`.
+
+    Returns
+    -------
+    ConvergenceResult or list of ConvergenceResult
+        One result, or one per run for a batch result.
+    """
+    t, y = _signal(response, signal)
+    if y.ndim == 1:
+        return classify_convergence(t, y, floor=floor, min_decades=min_decades)
+    return [classify_convergence(t, row, floor=floor, min_decades=min_decades) for row in y]

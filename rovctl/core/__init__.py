@@ -1,0 +1,41 @@
+r"""The foundation: what every layer uses and nothing of rovctl's own above it.
+
+Imports nothing from :mod:`rovctl.blocks`, :mod:`rovctl.engine`, :mod:`rovctl.analysis` or
+:mod:`rovctl.studies`.
+
+Elementary functions (:mod:`rovctl.core.backend`)
+    sgn, sig -- the sign and the signed power :math:`|x|^a \operatorname{sgn} x` of the
+    thesis, on floats and arrays.
+Errors and warnings (:mod:`rovctl.core.validation`)
+    SimulationError, FeedthroughError, TheoremConditionWarning, PerRunFallbackWarning.
+Tables (:mod:`rovctl.core.records`)
+    RunTable, MetricTable, jsonable -- per-run tables and their CSV/JSON exports.
+Measurement rules (:mod:`rovctl.core.measures`)
+    The trapezoidal weights, the settling band and the chattering measures that the
+    offline criteria and the batch engine's recorder share.
+Progress (:mod:`rovctl.core.progress`)
+    progress_bar.
+"""
+
+from .backend import sgn, sig
+from .progress import progress_bar
+from .records import MetricTable, RunTable, jsonable
+from .validation import (
+    FeedthroughError,
+    PerRunFallbackWarning,
+    SimulationError,
+    TheoremConditionWarning,
+)
+
+__all__ = [
+    "FeedthroughError",
+    "MetricTable",
+    "PerRunFallbackWarning",
+    "RunTable",
+    "SimulationError",
+    "TheoremConditionWarning",
+    "jsonable",
+    "progress_bar",
+    "sgn",
+    "sig",
+]

@@ -1,0 +1,127 @@
+"""The python-control internals rovctl relies on, in one place, with the releases checked.
+
+rovctl uses python-control's public interface everywhere (:func:`control.nlsys`,
+:func:`control.interconnect`, :func:`control.input_output_response`) except for what
+this module wraps: the hook through which a system receives the parameters of a
+simulation, the parameters it holds during one, and the right-hand side and output of a
+system evaluated with those parameters. Each is a private member of
+:class:`control.NonlinearIOSystem`; they were checked against the releases in
+:data:`CHECKED_RELEASES`, which ``pyproject.toml`` pins. A new python-control release is
+supported by checking these five functions against it (``tests/test_pycontrol.py``) and
+widening the pin.
+
+The suite runs on both ends of the range: the newest by the README's command, the oldest
+with ``python3 -m pip install 'control==0.10.1' && python3 -m pytest``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+
+import control as ct
+import numpy as np
+
+__all__ = [
+    "CHECKED_RELEASES",
+    "ParameterHook",
+    "bind_parameters",
+    "current_parameters",
+    "output_value",
+    "state_derivative",
+]
+
+CHECKED_RELEASES = ("0.10.1", "0.10.2")
+"""The python-control releases these internals were checked against (oldest, newest)."""
+
+
+class ParameterHook(ct.NonlinearIOSystem):
+    """A nonlinear system told of the parameters each simulation gives it.
+
+    python-control hands every subsystem the merged parameters of a run (in
+    :func:`control.input_output_response`, and in each ``dynamics()``/``output()`` call)
+    through the private ``NonlinearIOSystem._update_params``. A subclass overrides
+    :meth:`parameters_bound` instead, and sees the values the system will compute with.
+    """
+
+    def _update_params(self, params, *args, **kwargs):
+        super()._update_params(params, *args, **kwargs)
+        self.parameters_bound(params, current_parameters(self))
+
+    def parameters_bound(self, given: Mapping | None, current: Mapping) -> None:
+        """Receive the parameters of a simulation (or of one evaluation).
+
+        Parameters
+        ----------
+        given : mapping or None
+            What the caller passed (python-control merges every key into every
+            subsystem; unknown keys included).
+        current : mapping
+            The values the system computes with: its defaults updated by `given`.
+        """
+
+
+def bind_parameters(system: ct.NonlinearIOSystem, params: Mapping | None = None) -> None:
+    """Make a system compute with its defaults updated by ``params``, as a simulation does.
+
+    Parameters
+    ----------
+    system : control.NonlinearIOSystem
+        The system (an interconnection binds each subsystem).
+    params : mapping, optional
+        Overrides; None binds the defaults.
+    """
+    system._update_params(params)
+
+
+def current_parameters(system: ct.NonlinearIOSystem) -> dict:
+    """Return the parameters a system computes with now (after :func:`bind_parameters`).
+
+    Parameters
+    ----------
+    system : control.NonlinearIOSystem
+        The system.
+
+    Returns
+    -------
+    dict
+        Parameter name -> value.
+    """
+    return dict(system._current_params)
+
+
+def state_derivative(system: ct.NonlinearIOSystem, t: float, x, u) -> np.ndarray:
+    """Return the state derivative of a system with its bound parameters.
+
+    Parameters
+    ----------
+    system : control.NonlinearIOSystem
+        The system (parameters bound by :func:`bind_parameters`).
+    t : float
+        Time, s.
+    x, u : array_like
+        State, shape (nstates,), and input, shape (ninputs,).
+
+    Returns
+    -------
+    numpy.ndarray, shape (nstates,)
+    """
+    return system._rhs(t, x, u)
+
+
+def output_value(system: ct.NonlinearIOSystem, t: float, x, u) -> np.ndarray:
+    """Return the outputs of a system with its bound parameters.
+
+    Parameters
+    ----------
+    system : control.NonlinearIOSystem
+        The system (parameters bound by :func:`bind_parameters`).
+    t : float
+        Time, s.
+    x, u : array_like
+        State, shape (nstates,), and input, shape (ninputs,).
+
+    Returns
+    -------
+    numpy.ndarray, shape (noutputs,)
+    """
+    return system._out(t, x, u)

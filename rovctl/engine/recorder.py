@@ -1,0 +1,212 @@
+"""Streaming metrics of a batch: criteria accumulated while the runs step.
+
+:class:`Recorder` accumulates the performance criteria of :mod:`rovctl.analysis.metrics` (eqs.
+5.3-5.5, ISE, the chattering index, final values, settling times) sample by sample, with
+the same rules (:func:`rovctl.core.measures.trapezoid_weight`, ...), and optionally keeps time
+series. It reads the grid point by point (:class:`rovctl.engine.solvers.FixedGrid`), so a
+metrics-only batch needs memory independent of its horizon.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..core.measures import (
+    DEFAULT_CUTOFF_HZ,
+    hf_power_fraction,
+    is_reversal,
+    outside_band,
+    settle_from_last_outside,
+    trapezoid_weight,
+    variation,
+)
+from ..core.records import MetricTable
+from .solvers import FixedGrid
+
+__all__ = ["Recorder"]
+
+
+class Recorder:
+    """Accumulates metrics (and optionally time series) while a batch steps.
+
+    Parameters
+    ----------
+    plan : rovctl.engine.plan.LoopPlan
+        The loop's plan (for the signal getters).
+    grid : rovctl.engine.solvers.FixedGrid
+        The time grid.
+    n : int
+        Number of runs.
+    keep : list of str or None
+        Signals to keep as time series (None: metrics only).
+    decimate : int
+        Keep every `decimate`-th sample of the series.
+    errors : sequence of str
+        Signals treated as errors (IAE, ITAE, ISE, final value).
+    control : str or None
+        Signal treated as the control input (ISV, chattering index, peak ``|u|``).
+    settling : dict of str to float
+        Settling bands per signal.
+    """
+
+    def __init__(self, plan, grid: FixedGrid, n, *, keep, decimate, errors, control, settling):
+        self.grid = grid
+        self.n = n
+        npts = grid.n_points
+        self.npts = npts
+        self.span = float(grid.t_bound - grid.t0)
+        self.active = None  # None: all runs alive; else global indices of live runs
+        self.finite = np.ones(n, dtype=bool)
+        self.nonfinite_time = np.full(n, np.nan)
+
+        get = plan.getter
+        self.errors = list(errors)
+        self.err_get = [get(e) for e in self.errors]
+        self.control = control
+        self.u_get = None if control is None else get(control)
+        self.names = []
+        for e in self.errors:
+            self.names += [f"IAE_{e}", f"ITAE_{e}", f"ISE_{e}"]
+        if control is not None:
+            self.names.append("ISV")
+        nint = len(self.names)
+        self.F = np.zeros((nint, n))
+        self.tmp = np.zeros((nint, n))
+        self.acc = np.zeros((nint, n))
+        self.final = np.full((len(self.errors), n), np.nan)
+        self.settle = [(s, get(s), float(tol)) for s, tol in settling.items()]
+        self.last_out = np.full((len(self.settle), n), -1, dtype=np.int64)
+        if control is not None:
+            self.u_prev = np.zeros(n)
+            self.tv = np.zeros(n)
+            self.rev = np.zeros(n)
+            self.last_sign = np.zeros(n)
+            self.peak = np.zeros(n)
+        # time series
+        self.keep = keep
+        self.decimate = decimate
+        if keep is not None:
+            self.out_get = [get(y) for y in keep]
+            nt = (npts - 1) // decimate + 1
+            self.series = np.full((nt, len(keep), n), np.nan)
+            self.slab = np.zeros((len(keep), n))
+
+    def fill(self, k: int, Y, E) -> float:
+        """Compute sample ``k``'s integrands (and output slab); return a finiteness sum."""
+        F = self.F
+        r = 0
+        t = self.grid.time(k)
+        for g in self.err_get:
+            e = g(Y, E)
+            np.abs(e, out=F[r])
+            np.multiply(F[r], t, out=F[r + 1])
+            np.multiply(e, e, out=F[r + 2])
+            r += 3
+        if self.u_get is not None:
+            u = self.u_get(Y, E)
+            np.multiply(u, u, out=F[r])
+        check = float(F.sum()) if F.size else 0.0
+        if self.keep is not None and k % self.decimate == 0:
+            for j, g in enumerate(self.out_get):
+                self.slab[j] = g(Y, E)
+            check += float(self.slab.sum())
+        return check
+
+    def bad_runs(self) -> np.ndarray:
+        """Return the live runs whose integrands or kept signals are non-finite."""
+        bad = ~np.isfinite(self.F).all(axis=0)
+        if self.keep is not None:
+            bad |= ~np.isfinite(self.slab).all(axis=0)
+        return bad
+
+    def _weight(self, k: int) -> float:
+        grid = self.grid
+        t = grid.time(k)
+        d_prev = t - grid.time(k - 1) if k > 0 else 0.0
+        d_next = grid.time(k + 1) - t if k < self.npts - 1 else 0.0
+        return trapezoid_weight(d_prev, d_next)
+
+    def accumulate(self, k: int, Y, E) -> None:
+        """Add sample ``k`` (after :meth:`fill`) to the running criteria."""
+        np.multiply(self.F, self._weight(k), out=self.tmp)
+        np.add(self.acc, self.tmp, out=self.acc)
+        if self.u_get is not None:
+            u = self.u_get(Y, E)
+            if k > 0:
+                du = u - self.u_prev
+                self.tv += variation(du)
+                sgn = np.sign(du)
+                self.rev += is_reversal(sgn, self.last_sign)
+                np.copyto(self.last_sign, sgn, where=sgn != 0.0)
+            np.copyto(self.u_prev, u)
+            np.maximum(self.peak, np.abs(u), out=self.peak)
+        for j, (_, g, tol) in enumerate(self.settle):
+            np.copyto(self.last_out[j], k, where=outside_band(g(Y, E), tol))
+        if k == self.npts - 1:
+            for j, g in enumerate(self.err_get):
+                self.final[j] = g(Y, E)
+        if self.keep is not None and k % self.decimate == 0:
+            row = self.series[k // self.decimate]
+            if self.active is None:
+                row[...] = self.slab
+            else:
+                row[:, self.active] = self.slab
+
+    def kill(self, good: np.ndarray, t: float) -> None:
+        """Drop the runs where ``good`` is False (live-run indexing), at time ``t``."""
+        ids = np.arange(self.n) if self.active is None else self.active
+        dead = ids[~good]
+        self.finite[dead] = False
+        self.nonfinite_time[dead] = t
+        self.active = ids[good]
+        # Per-run accumulators are kept for live runs only; dead runs' metrics are NaN.
+        for name in ("F", "tmp", "acc", "final", "last_out"):
+            setattr(self, name, np.ascontiguousarray(getattr(self, name)[:, good]))
+        if self.u_get is not None:
+            for name in ("u_prev", "tv", "rev", "last_sign", "peak"):
+                setattr(self, name, getattr(self, name)[good].copy())
+        if self.keep is not None:
+            self.slab = np.ascontiguousarray(self.slab[:, good])
+
+    def result(self, time) -> tuple:
+        """Return ``(outputs (n_runs, n_kept, n_time) or None, MetricTable)``."""
+        n = self.n
+        ids = np.arange(n) if self.active is None else self.active
+        metrics = MetricTable()
+
+        def column(values):
+            col = np.full(n, np.nan)
+            col[ids] = values
+            return col
+
+        for r, name in enumerate(self.names):
+            metrics[name] = column(self.acc[r])
+        if self.u_get is not None:
+            metrics["total_variation_rate"] = column(self.tv / self.span)
+            metrics["reversals_per_second"] = column(self.rev / self.span)
+            metrics["peak_u"] = column(self.peak)
+            if (
+                self.keep is not None
+                and self.decimate == 1
+                and self.control in self.keep
+                and time is not None
+                and len(time) > 2
+                and np.allclose(np.diff(time), time[1] - time[0], rtol=1e-6, atol=0.0)
+                and DEFAULT_CUTOFF_HZ < 0.5 / (time[1] - time[0])
+            ):  # the spectral index needs a uniform grid (a shortened last step is not)
+                j = self.keep.index(self.control)
+                col = np.full(n, np.nan)
+                for i in ids:
+                    col[i] = hf_power_fraction(
+                        self.series[:, j, i], time[1] - time[0], DEFAULT_CUTOFF_HZ
+                    )
+                metrics["hf_power_fraction"] = col
+        for j, e in enumerate(self.errors):
+            metrics[f"final_{e}"] = column(self.final[j])
+        for j, (s, _, _) in enumerate(self.settle):
+            metrics[f"settle_{s}"] = column(settle_from_last_outside(self.grid, self.last_out[j]))
+        outputs = None
+        if self.keep is not None:
+            # Stored as (n_time, n_outputs, n_runs) for contiguous writes; a view is returned.
+            outputs = np.moveaxis(self.series, (0, 1, 2), (2, 1, 0))
+        return outputs, metrics

@@ -1,0 +1,333 @@
+"""Fixed-step simulation of any python-control system: :func:`simulate`."""
+
+from __future__ import annotations
+
+import copy
+from collections.abc import Callable, Mapping
+
+import control as ct
+import numpy as np
+
+from ..core import pycontrol
+from ..core import validation as V
+from ..core.validation import SimulationError, guard_nonfinite
+from .inputs import ExternalInputs
+from .plan import LoopPlan, loop_plan
+from .settings import check_horizon, check_memory, check_sample_time
+from .solvers import FixedGrid, FixedStepSolver, get_solver
+
+__all__ = ["default_initial_state", "simulate"]
+
+
+def default_initial_state(system: ct.InputOutputSystem) -> np.ndarray:
+    r"""Return the initial state a system starts from when none is given.
+
+    Each rovctl block carries a default (zeros, except for instance an adaptive
+    controller's :math:`\hat h(0)` or the plant's ``x0``); an interconnection
+    concatenates its blocks' defaults; states of other systems default to 0.
+
+    Parameters
+    ----------
+    system : control.InputOutputSystem
+        A block or a loop of blocks.
+
+    Returns
+    -------
+    numpy.ndarray, shape (nstates,)
+        Default initial state, in the units of each state.
+    """
+    return loop_plan(system).x0_default.copy()
+
+
+def _simulate_sampled(system, t_final, x0, dt, params, inputs) -> ct.TimeResponseData:
+    """Simulate a discrete-time system (a sampled loop) on its sample grid."""
+    tf, step = check_horizon(t_final, system.dt)
+    check_sample_time(system, dt)
+    X0 = np.array(getattr(system, "x0_default", np.zeros(system.nstates)), dtype=float)
+    if isinstance(x0, Mapping):
+        labels = list(system.state_labels)
+        for key, value in x0.items():
+            if key not in labels:
+                raise ValueError(f"x0: unknown state {key!r}; states are {labels}")
+            X0[labels.index(key)] = V.finite(f"x0[{key!r}]", value)
+    elif x0 is not None:
+        X0 = np.asarray(x0, dtype=float).reshape(-1)
+        if X0.size != system.nstates:
+            raise ValueError(f"x0 must have {system.nstates} values, got {X0.size}")
+    T = FixedGrid(0.0, tf, step).array()
+    ext = ExternalInputs(list(system.input_labels), inputs, T)
+    return ct.input_output_response(_with_params(system, params), T, ext.on_grid(T), X0)
+
+
+def _with_params(system, params):
+    """Return a copy of a discrete-time loop with ``params`` set by rovctl's key rules.
+
+    ``'name'`` sets the parameter in every block that has it, ``'block.name'`` in that
+    block only, and wins; an unknown key is a ``ValueError``. (python-control's own
+    ``params`` reach every block and ignore scoped keys.)
+    """
+    if not params:
+        return system
+    subs = list(system.syslist) if isinstance(system, ct.InterconnectedSystem) else [system]
+    by_name = {sub.name: sub for sub in subs}
+    bare, scoped = {}, {}
+    for key, value in params.items():
+        v = V.number(f"params[{key!r}]", value)
+        blk, dot, pname = str(key).partition(".")
+        if dot:
+            if blk not in by_name or pname not in by_name[blk].params:
+                raise ValueError(
+                    f"params: {key!r} is not a parameter of a block of {system.name!r} "
+                    f"(blocks {sorted(by_name)})"
+                )
+            scoped.setdefault(blk, {})[pname] = v
+        elif any(key in sub.params for sub in subs):
+            bare[key] = v
+        else:
+            raise ValueError(f"params: unknown parameter {key!r} of {system.name!r}")
+    system = copy.deepcopy(system)
+    if isinstance(system, ct.InterconnectedSystem):
+        # python-control lays the interconnection's own params (the union of its blocks'
+        # defaults) over each block's: clear them so that each block keeps its own.
+        system.params = {}
+    for sub in system.syslist if isinstance(system, ct.InterconnectedSystem) else [system]:
+        sub.params = sub.params | {k: v for k, v in bare.items() if k in sub.params}
+        sub.params = sub.params | scoped.get(sub.name, {})
+    return system
+
+
+def _one_pass_system(plan: LoopPlan, blk_params: list[dict], ext: ExternalInputs):
+    """Return a NonlinearIOSystem evaluating ``plan`` in one ordered pass per call.
+
+    Parameter values are frozen into it (python-control's ``params`` are not used). The
+    external inputs come from python-control's ``U`` (interpolated by it) unless one of
+    them is a callable, which is then evaluated at the exact stage times.
+    """
+    rhs, out = plan.scalar_evaluator(blk_params)
+    outputs = plan.outputs
+    if all(len(t) == 1 and t[0][0] == 1.0 and t[0][1] == "y" for t in outputs):
+        sel = [t[0][2] for t in outputs]
+
+        def select(Y, E):
+            return [Y[j] for j in sel]
+
+    else:
+        getters = [plan.getter(name) for name in plan.output_labels]
+
+        def select(Y, E):
+            return [g(Y, E) for g in getters]
+
+    at = ext.at if ext.callable else None
+
+    def updfcn(t, x, u, _):
+        return rhs(t, x.tolist(), at(t) if at else u.tolist())
+
+    def outfcn(t, x, u, _):
+        E = at(t) if at else np.asarray(u, dtype=float).tolist()
+        return select(out(t, np.asarray(x, dtype=float).tolist(), E), E)
+
+    return _loop_system(plan, updfcn, outfcn)
+
+
+def _loop_system(plan: LoopPlan, updfcn, outfcn) -> ct.NonlinearIOSystem:
+    """Return ``updfcn``/``outfcn`` as one system with the loop's signal names."""
+    return ct.nlsys(
+        updfcn,
+        outfcn,
+        inputs=plan.input_labels,
+        outputs=plan.output_labels,
+        states=plan.state_labels,
+        name=plan.system.name,
+    )
+
+
+def _python_control_system(plan: LoopPlan, blk_params: list[dict], ext: ExternalInputs):
+    """Return the system itself, with the resolved parameters as its blocks' defaults.
+
+    python-control's own evaluation (its repeated passes over the interconnection) runs
+    unchanged; only the parameter values differ: every block gets exactly the dict
+    :meth:`LoopPlan.resolve_params` gave it (so ``'block.name'`` keys work too).
+    """
+    system = plan.system
+    if isinstance(system, ct.InterconnectedSystem):
+        run = copy.copy(system)
+        run.syslist = []
+        for part, p in zip(plan.parts, blk_params, strict=True):
+            sub = copy.copy(part.system)
+            sub.params = dict(p)
+            if not part.block:
+                _guard_overflow(sub)
+            run.syslist.append(sub)
+        run.params = {}
+    else:
+        run = copy.copy(system)
+        run.params = dict(blk_params[0])
+        if not plan.parts[0].block:
+            _guard_overflow(run)
+    if not ext.callable:
+        return run
+    # A callable input, evaluated at the exact stage times around python-control's path.
+    pycontrol.bind_parameters(run)
+    at = ext.at
+
+    def updfcn(t, x, u, _):
+        return pycontrol.state_derivative(run, t, x, np.asarray(at(t)))
+
+    def outfcn(t, x, u, _):
+        return pycontrol.output_value(run, t, x, np.asarray(at(t)))
+
+    return _loop_system(plan, updfcn, outfcn)
+
+
+def _guard_overflow(sub) -> None:
+    """Make a user system's overflow a SimulationError, as on the one-pass path."""
+    for attr in ("updfcn", "outfcn"):
+        fn = getattr(sub, attr)
+        if fn is not None:
+            setattr(sub, attr, guard_nonfinite(fn))
+
+
+# Bytes per time point held by input_output_response and the solver: the grid, states
+# (solve_ivp's list and its stacked copy), inputs, outputs, plus per-step array objects.
+def _series_bytes(plan: LoopPlan, n_points: int) -> float:
+    per_point = 8 * (3 + 3 * plan.nstates + 2 * plan.ne + 2 * len(plan.output_labels)) + 250
+    return float(per_point) * n_points
+
+
+def simulate(
+    system: ct.InputOutputSystem,
+    t_final: float,
+    *,
+    x0=None,
+    dt: float | None = None,
+    solver="ode4",
+    params: Mapping[str, object] | None = None,
+    inputs: float | np.ndarray | Callable | Mapping = 0.0,
+    fused: bool = True,
+) -> ct.TimeResponseData:
+    r"""Simulate a system on a fixed time grid with a fixed-step solver.
+
+    A convenience wrapper of :func:`control.input_output_response` with
+    ``solve_ivp_method=<fixed-step solver>`` and ``t_eval`` the solver's own grid
+    (:func:`rovctl.engine.fixed_grid`), so the response is sampled exactly at the
+    steps, as Simulink's fixed-step solvers do.
+
+    The system's loop plan (:mod:`rovctl.engine.plan`) evaluates its signals in one ordered
+    pass instead of python-control's repeated passes over the interconnection, for
+    rovctl blocks and for a user's own systems alike (their feedthrough is probed; see
+    :func:`rovctl.engine.plan.probe_feedthrough`); the equations are the same functions and the
+    results equal ``input_output_response`` on the interconnection to rounding.
+    ``fused=False``, or a loop whose signals form an algebraic loop, runs
+    python-control's own evaluation.
+
+    Parameters
+    ----------
+    system : control.InputOutputSystem
+        Any continuous-time python-control system, typically a loop from
+        :func:`rovctl.tracking_loop`, or a discrete-time one from
+        :func:`rovctl.sampled_loop`.
+    t_final : float
+        Horizon, s; finite and > 0. The run covers [0, t_final].
+    x0 : array_like of shape (nstates,) or dict, optional
+        Initial state. A dict maps state labels (``system.state_labels``, e.g.
+        ``{'plant_theta': 5, 'plant_q': -2}``) to values and leaves the others at their
+        defaults; ``None`` uses :func:`default_initial_state`.
+    dt : float, optional
+        Step size, s; > 0 and at most `t_final`; default 1e-3, the thesis's. For an
+        adaptive `solver`, the output sampling. A discrete-time system (a
+        :func:`rovctl.sampled_loop`) runs on its own sample grid (``dt`` may only repeat
+        its sample time; `solver` and `fused` do not apply).
+    solver : str or scipy.integrate.OdeSolver subclass, default 'ode4'
+        ``'ode1'`` ... ``'ode5'`` (Simulink's fixed-step solvers, see
+        :mod:`rovctl.engine.solvers`), any :class:`rovctl.engine.solvers.FixedStepSolver`
+        subclass, or
+        another OdeSolver class (adaptive; `dt` is then the output grid only).
+    params : dict, optional
+        Parameter overrides: ``'name'`` sets that parameter in every block that has it
+        (python-control's rule), ``'block.name'`` (e.g. ``'plant.b'``) in that block only
+        and wins. Every key must be a parameter of some block; values are validated as
+        the factories validate them (``TypeError`` for a value that is not a number).
+    inputs : float, array_like, callable or dict, default 0
+        External inputs of the system (e.g. the loop's ``d`` when no disturbance block is
+        connected): a number; an array of shape (n_time,) or (ninputs, n_time) on the
+        grid (interpolated linearly at the solver's stages, as python-control does); a
+        callable ``f(t)`` returning one number or ninputs numbers (evaluated at the exact
+        stage times); or a dict ``{input name: any of these}``.
+    fused : bool, default True
+        Use the one-pass evaluation.
+
+    Returns
+    -------
+    control.TimeResponseData
+        Time, outputs (``response.outputs``, shape (noutputs, n)), states and inputs,
+        with signal labels; indexing by label works as in python-control.
+
+    Raises
+    ------
+    TypeError
+        For a horizon, step, gain or initial state that is not a number.
+    ValueError
+        For a bad horizon, step, solver name, initial state or parameter, or a run whose
+        series would not fit in memory.
+    SimulationError
+        When a state or output becomes non-finite; the message names the time and the
+        state. Any other exception raised inside a user's system propagates as itself.
+    FeedthroughError
+        When a user's system reads an input its probed feedthrough map missed.
+
+    Examples
+    --------
+    >>> import warnings, rovctl
+    >>> with warnings.catch_warnings():
+    ...     warnings.simplefilter("ignore", rovctl.TheoremConditionWarning)
+    ...     loop = rovctl.tracking_loop(rovctl.ntsmc1(), disturbance=rovctl.state_disturbance())
+    >>> resp = rovctl.simulate(loop, 1.0, x0={"plant_theta": 5.0, "plant_q": -2.0}, dt=1e-2)
+    >>> resp.time.shape, resp.outputs.shape
+    ((101,), (12, 101))
+    """
+    if ct.isdtime(system, strict=True):
+        return _simulate_sampled(system, t_final, x0, dt, params, inputs)
+    tf, step = check_horizon(t_final, 1e-3 if dt is None else dt)
+    method = get_solver(solver)
+    plan = loop_plan(system)
+    blk_params = plan.resolve_params(params).params
+    plan.refresh(blk_params)
+    parsed, _ = plan.initial_states(x0)
+    X0 = plan.single_state(parsed)
+    grid = FixedGrid(0.0, tf, step)
+    check_memory(_series_bytes(plan, len(grid)), "the response's time series", t_final=tf, dt=step)
+    T = grid.array()
+    ext = ExternalInputs(plan.input_labels, inputs, T)
+    if fused and plan.schedulable:
+        run = _one_pass_system(plan, blk_params, ext)
+    else:
+        run = _python_control_system(plan, blk_params, ext)
+    U = 0.0 if ext.callable else ext.on_grid(T)
+    fixed = isinstance(method, type) and issubclass(method, FixedStepSolver)
+    resp = ct.input_output_response(
+        run,
+        T,
+        U,
+        X0,
+        solve_ivp_method=method,
+        solve_ivp_kwargs={"dt": step} if fixed else {},
+        ignore_errors=True,
+    )
+    if not resp.success:
+        # The solver stopped at the first step it could not complete (a non-finite
+        # state): the response holds the steps before it.
+        k = min(resp.time.size, T.size - 1)
+        raise SimulationError(
+            f"{resp.message}; states {plan.state_labels}".replace("solve_ivp failed: ", ""),
+            time=float(T[k]),
+        )
+    if ext.callable:
+        resp.u = ext.on_grid(T)
+    bad = ~np.isfinite(resp.outputs.reshape(resp.noutputs, -1))
+    if bad.any():
+        j = int(np.argmax(bad.any(axis=0)))
+        names = [plan.output_labels[i] for i in np.flatnonzero(bad[:, j])]
+        raise SimulationError(
+            f"non-finite output {names} at t = {resp.time[j]:.6g} s", time=float(resp.time[j])
+        )
+    return resp

@@ -1,0 +1,546 @@
+r"""Parameter and initial-state sweeps over many runs: :func:`sweep`.
+
+A sweep draws (or lays out on a grid) the values of some initial states and parameters
+of a loop, splits the runs into chunks, and runs each chunk with
+:func:`rovctl.simulate_batch` on a :class:`concurrent.futures.Executor`: a local process
+pool by default, in-process with ``executor='serial'``, or a ``dask.distributed``
+cluster through ``client.get_executor()``. All random draws are made up front from
+``numpy.random.default_rng(seed)``, and every run of a batch is computed independently
+of the others, so the same seed gives the same numbers whatever the chunk size or the
+executor.
+"""
+
+from __future__ import annotations
+
+import os
+import pickle
+from collections.abc import Callable, Mapping, Sequence
+from concurrent.futures import Executor, ProcessPoolExecutor, as_completed
+from dataclasses import dataclass, field
+
+import control as ct
+import numpy as np
+
+from ..blocks.cases import design_loop
+from ..blocks.controllers.catalog import DESIGN_NAMES
+from ..core import validation as V
+from ..core.progress import progress_bar
+from ..core.records import MetricTable, RunTable
+from .batch import AUTO, BatchResult, check_settings, run_batch, warn_nonfinite
+from .plan import loop_plan
+
+__all__ = ["SweepResult", "check_picklable", "make_executor", "sweep"]
+
+
+@dataclass
+class SweepResult(RunTable):
+    """Result of :func:`sweep`: the inputs of every run, its metrics and finite flag.
+
+    Attributes
+    ----------
+    inputs : dict of str to numpy.ndarray, shape (n_runs,)
+        The value of every varied quantity in each run (the sweep's rows).
+    metrics : dict of str to numpy.ndarray, shape (n_runs,)
+        Per-run criteria as in :class:`rovctl.BatchResult` (NaN for non-finite runs).
+    finite : numpy.ndarray of bool, shape (n_runs,)
+        ``False`` for runs that went non-finite (excluded from their metrics).
+    nonfinite_time : numpy.ndarray, shape (n_runs,)
+        Time of the first non-finite value, s; NaN for finite runs.
+    time : numpy.ndarray or None
+        Sample times of ``outputs`` (None for a metrics-only sweep).
+    outputs : numpy.ndarray, shape (n_runs, n_outputs, n_time), or None
+        Time series (only with ``metrics_only=False``).
+    output_labels : list of str
+        Names along the second axis of ``outputs``.
+    meta : dict
+        The sweep's settings: loop, horizon, step, solver, seed and what was varied.
+
+    Notes
+    -----
+    ``n_runs`` is the total number of runs (grid points x samples); ``as_dict()``,
+    ``to_json(path=None)`` and ``to_csv(path=None)`` export the table as every result of
+    many runs does (:class:`rovctl.core.RunTable`).
+    """
+
+    inputs: dict[str, np.ndarray]
+    metrics: dict[str, np.ndarray]
+    finite: np.ndarray
+    nonfinite_time: np.ndarray
+    time: np.ndarray | None = None
+    outputs: np.ndarray | None = None
+    output_labels: list[str] = field(default_factory=list)
+    meta: dict = field(default_factory=dict)
+
+    def _input_columns(self) -> dict[str, np.ndarray]:
+        return dict(self.inputs)
+
+    def _meta(self) -> dict:
+        return dict(self.meta)
+
+
+# --- building loops inside workers --------------------------------------------------------
+
+
+def _build_loop(loop_spec):
+    if isinstance(loop_spec, str):
+        return design_loop(loop_spec)
+    if isinstance(loop_spec, ct.InputOutputSystem):
+        return loop_spec
+    loop = loop_spec()
+    if not isinstance(loop, ct.NonlinearIOSystem):
+        raise TypeError(
+            f"loop_spec() must return a control.NonlinearIOSystem, got {type(loop).__name__}"
+        )
+    return loop
+
+
+def _check_spec(loop_spec):
+
+    if isinstance(loop_spec, str):
+        key = loop_spec.lower().replace("-", "_")
+        if key not in DESIGN_NAMES:
+            raise ValueError(
+                f"loop_spec must be a design name {list(DESIGN_NAMES)}, a loop, or a "
+                f"zero-argument callable returning a loop, got {loop_spec!r}"
+            )
+        return key
+    if isinstance(loop_spec, ct.InputOutputSystem):
+        return loop_spec
+    if not callable(loop_spec):
+        raise TypeError(
+            "loop_spec must be a design name, a loop (control.NonlinearIOSystem) or a "
+            f"zero-argument callable returning a loop, got {type(loop_spec).__name__}"
+        )
+    return loop_spec
+
+
+def check_picklable(spec, executor, what: str = "loop_spec") -> None:
+    """Check that a process pool can send the loop factory (or inputs) to its workers.
+
+    Parameters
+    ----------
+    spec : str, control.NonlinearIOSystem or callable
+        A design name, a loop, a loop factory, or external inputs.
+    executor : concurrent.futures.Executor or None
+        Where the work runs; only a ``ProcessPoolExecutor`` is checked.
+    what : str, default 'loop_spec'
+        The argument's name, for the message (``'loop_spec'``, ``'loop_or_design'``:
+        a loop factory; anything else: a callable).
+
+    Raises
+    ------
+    TypeError
+        For a loop object, or a callable that cannot be pickled, with a process pool.
+    """
+    if not isinstance(executor, ProcessPoolExecutor) or isinstance(spec, str):
+        return  # in-process, threads, or an executor (dask) that pickles closures itself
+    if isinstance(spec, ct.InputOutputSystem):
+        raise TypeError(
+            f"{what}: a loop object cannot be sent to a process pool (python-control "
+            "interconnections and rovctl's blocks hold closures, which pickle cannot send); "
+            "pass a module-level function that builds the loop, or use executor='serial', a "
+            "ThreadPoolExecutor or a dask.distributed executor"
+        )
+    try:
+        pickle.dumps(spec)
+    except Exception as exc:
+        kind = "loop factory" if what in ("loop_spec", "loop_or_design") else "callable"
+        raise TypeError(
+            f"{what}: the {kind} cannot be sent to a process pool ({type(exc).__name__}: "
+            f"{str(exc).splitlines()[0]}); define it (and the functions of its systems) at "
+            "module level, or use executor='serial', threads or a dask.distributed executor"
+        ) from None
+
+
+def _run_chunk(loop_spec, x0, params, settings):
+    """Run one chunk (executed in a worker); values were validated by :func:`sweep`.
+
+    It changes no warning filter (a thread pool shares them): validation warnings were
+    issued once by the sweep, and the chunk runs without validating.
+    """
+    return run_batch(
+        _build_loop(loop_spec),
+        settings["t_final"],
+        n_runs=None,
+        x0=x0 or None,
+        params=params or None,
+        dt=settings["dt"],
+        solver=settings["solver"],
+        inputs=settings["inputs"],
+        outputs=None,
+        decimate=1,
+        metrics_only=settings["metrics_only"],
+        errors=settings["errors"],
+        control=settings["control"],
+        settling=settings["settling"],
+        progress=False,
+        validate=False,
+        where="sweep",
+    )
+
+
+# --- the sweep ----------------------------------------------------------------------------
+
+
+def _parse_vary(vary):
+    """Return [(name, values)] grid entries and [(name, (low, high))] draws, in order."""
+    if not isinstance(vary, Mapping):
+        raise TypeError(f"vary must be a dict name -> values, got {type(vary).__name__}")
+    if not vary:
+        raise ValueError("vary is empty: name at least one state or parameter to vary")
+    grid, rand = [], []
+    for name, spec in vary.items():
+        if not isinstance(name, str):
+            raise TypeError(f"vary: keys must be state or parameter names (str), got {name!r}")
+        if isinstance(spec, tuple):
+            if len(spec) != 2:
+                raise ValueError(
+                    f"vary[{name!r}]: a tuple means a uniform draw (low, high), got {spec!r}"
+                )
+            low = V.finite(f"vary[{name!r}] low", spec[0])
+            high = V.finite(f"vary[{name!r}] high", spec[1])
+            if low > high:
+                raise ValueError(f"vary[{name!r}]: low = {low:g} > high = {high:g}")
+            rand.append((name, (low, high)))
+        else:
+            if np.size(spec) == 0:
+                raise ValueError(f"vary[{name!r}]: the grid is empty")
+            grid.append((name, V.number_array(f"vary[{name!r}]", spec).reshape(-1)))
+    return grid, rand
+
+
+def make_executor(executor, n_parts: int, *, default: str = "process"):
+    """Return ``(executor or None for in-process, close)`` for ``n_parts`` parts of work.
+
+    Parameters
+    ----------
+    executor : None, 'serial', 'process', 'dask-local' or concurrent.futures.Executor
+        Where the parts run; None means `default`. ``'process'`` is a process pool of
+        ``min(cpu_count, n_parts)`` workers (in-process for one part), ``'dask-local'`` a
+        ``dask.distributed`` LocalCluster of one single-threaded worker per core.
+    n_parts : int
+        Number of parts.
+    default : {'process', 'serial'}, default 'process'
+        What None means (:func:`rovctl.sweep`: a process pool; :func:`rovctl.tune`:
+        in-process).
+
+    Returns
+    -------
+    tuple
+        The executor (None: run in-process) and a function that releases what was made.
+
+    Raises
+    ------
+    ValueError
+        For ``'dask-local'`` without dask.distributed installed.
+    TypeError
+        For anything else.
+    """
+    if executor is None:
+        executor = default
+    if executor == "serial":
+        return None, lambda: None
+    if executor == "process":
+        if n_parts <= 1:
+            return None, lambda: None
+        pool = ProcessPoolExecutor(max_workers=min(os.cpu_count() or 1, n_parts))
+        return pool, pool.shutdown
+    if executor == "dask-local":
+        try:
+            from distributed import Client, LocalCluster
+        except ImportError:
+            raise ValueError(
+                "executor='dask-local' needs dask.distributed: pip install 'rovctl[dask]'"
+            ) from None
+        cluster = LocalCluster(
+            n_workers=os.cpu_count() or 1,
+            threads_per_worker=1,
+            processes=True,
+            dashboard_address=None,
+        )
+        client = Client(cluster)
+
+        def close():
+            client.close()
+            cluster.close()
+
+        return client.get_executor(), close
+    if isinstance(executor, Executor):
+        return executor, lambda: None
+    raise TypeError(
+        "executor must be None, 'serial', 'process', 'dask-local' or a "
+        f"concurrent.futures.Executor, got {executor!r}"
+    )
+
+
+def _samples(n_samples, n_runs) -> int | None:
+    n_samples = V.renamed(
+        "sweep",
+        "n_samples",
+        n_samples,
+        "n_runs",
+        n_runs,
+        why=" (it counts random samples per grid point; SweepResult.n_runs is the total)",
+    )
+    if n_samples is None:
+        return None
+    return V.integer("n_samples", n_samples, minimum=1)
+
+
+def sweep(
+    loop_spec: str | Callable | ct.NonlinearIOSystem,
+    *,
+    vary: Mapping,
+    n_samples: int | None = None,
+    seed: int | None = None,
+    t_final: float = 20.0,
+    dt: float = 1e-3,
+    solver="ode4",
+    inputs=0.0,
+    chunk_size: int = 250,
+    executor=None,
+    progress: bool | None = None,
+    metrics_only: bool = True,
+    errors: Sequence[str] | str | None = AUTO,
+    control: str | None = AUTO,
+    settling: Mapping[str, float] | None = None,
+    n_runs: int | None = None,
+) -> SweepResult:
+    r"""Run many closed-loop runs over a grid or random draws, in chunks on an executor.
+
+    Parameters
+    ----------
+    loop_spec : str, callable or control.NonlinearIOSystem
+        A design name (``'ntsmc1'``, ``'ntsmc2'``, ``'antsmc1'``, ``'antsmc2'``: the
+        thesis case :func:`rovctl.blocks.cases.design_loop`, built inside each worker), a loop
+        (any system :func:`rovctl.simulate_batch` accepts, a user's own included), or a
+        zero-argument callable returning one. A process pool (the default `executor`
+        when there is more than one chunk) sends it to its workers by pickling: a loop
+        factory must then be a module-level function (a ``TypeError`` says so before
+        any run), and a loop object is refused with a ``TypeError`` before any run
+        (python-control's systems hold closures); run a loop object with
+        ``executor='serial'``, threads or a dask.distributed executor, or pass a
+        module-level function that builds it.
+    vary : dict
+        What varies, by name: an initial state label (``'plant_theta'``), a parameter
+        (``'b'``) or a block's parameter (``'controller.k'``, see
+        :func:`rovctl.simulate_batch`). A value is either a list/array of values (a grid;
+        several grid entries form their Cartesian product, the first varying slowest) or
+        a ``(low, high)`` tuple: a uniform draw on [low, high] for each of `n_samples`
+        samples, crossed with the grid (every grid point sees the same samples).
+    n_samples : int, optional
+        Number of random samples per grid point, >= 1; required with ``(low, high)``
+        entries and not allowed without them. Total runs = grid size x `n_samples`.
+    seed : int, optional
+        Seed of ``numpy.random.default_rng``, >= 0; required with ``(low, high)`` entries.
+        All draws are made before chunking, in the order of `vary`.
+    t_final : float, default 20
+        Horizon, s.
+    dt : float, default 1e-3
+        Step, s.
+    solver : str or FixedStepSolver subclass, default 'ode4'
+        Fixed-step method ``'ode1'`` ... ``'ode5'``.
+    inputs : float, array_like, callable or dict, default 0
+        External inputs of the loop, as in :func:`rovctl.simulate_batch`.
+    chunk_size : int, default 250
+        Runs per task, >= 1.
+    executor : None, 'process', 'serial', 'dask-local' or concurrent.futures.Executor
+        Where chunks run. None / ``'process'``: a local
+        :class:`~concurrent.futures.ProcessPoolExecutor` with ``os.cpu_count()`` workers
+        (a sweep of one chunk runs in-process); ``'serial'``: in-process, one chunk after
+        the other; ``'dask-local'``: a ``dask.distributed.LocalCluster`` started and
+        stopped for this sweep (needs the ``dask`` extra); or any Executor, e.g. a
+        ``dask.distributed`` client's ``client.get_executor()`` to use a cluster.
+    progress : bool, optional
+        Show a tqdm progress bar on stderr. Default: only when stderr is a terminal and
+        the sweep lasts more than a second; False silences it.
+    metrics_only : bool, default True
+        Keep only per-run metrics; False also returns every run's time series (memory
+        grows with runs x outputs x samples).
+    errors : sequence of str, 'auto' or None, default 'auto'
+        Error signals of the metrics, as in :func:`rovctl.simulate_batch` (``'auto'``:
+        the loop's ``e1``, ``e2``).
+    control : str, 'auto' or None, default 'auto'
+        Control signal of the metrics (``'auto'``: the loop's ``u``).
+    settling : dict of str to float, optional
+        ``{signal: tol}`` settling times, as in :func:`rovctl.simulate_batch`.
+    n_runs : int, optional
+        Deprecated alias of `n_samples`.
+
+    Returns
+    -------
+    SweepResult
+        Inputs, metrics, finite flags (and series), with ``table()``, ``to_json()`` and
+        ``to_csv()``.
+
+    Raises
+    ------
+    ValueError
+        For unknown names, bad values or shapes, an empty `vary`, ``n_samples < 1``,
+        ``low > high``, a random entry without `n_samples` or `seed`, a negative seed.
+    TypeError
+        For values that are not numbers, an `executor` that is not an Executor (or one
+        of the names), a `loop_spec` that is neither a name, a loop nor callable, or one
+        a process pool cannot receive.
+
+    Examples
+    --------
+    >>> import rovctl
+    >>> res = rovctl.sweep("ntsmc1", vary={"plant_theta": [4.0, 5.0], "b": [1.8, 2.2]},
+    ...                    t_final=0.5, dt=1e-2, executor="serial")
+    >>> res.n_runs, res.inputs["b"].tolist()
+    (4, [1.8, 2.2, 1.8, 2.2])
+    """
+    spec = _check_spec(loop_spec)
+    grid, rand = _parse_vary(vary)
+    samples, seed = _check_draws(rand, _samples(n_samples, n_runs), seed)
+    chunk_size = V.integer("chunk_size", chunk_size, minimum=1)
+    cols = _rows(vary, grid, rand, samples, seed)
+    total = next(iter(cols.values())).size
+
+    # Validate everything once, here: names, shapes, parameter values (warnings once).
+    loop = _build_loop(spec)
+    plan = loop_plan(loop)
+    plan.require_order("sweep")
+    x0, params = _split(plan, cols)
+    st = check_settings(
+        plan, t_final, dt, solver, None, 1, metrics_only, errors, control, settling, total
+    )
+    settings = {
+        "t_final": st.t_final,
+        "dt": st.dt,
+        "solver": solver,
+        "inputs": inputs,
+        "metrics_only": bool(metrics_only),
+        "errors": st.errors,
+        "control": st.control,
+        "settling": dict(st.settling),
+    }
+    bounds = [(a, min(a + chunk_size, total)) for a in range(0, total, chunk_size)]
+    tasks = [
+        (spec, {k: v[a:b] for k, v in x0.items()}, {k: v[a:b] for k, v in params.items()})
+        for a, b in bounds
+    ]
+    pool, close = make_executor(executor, len(tasks))
+    if not isinstance(pool, ProcessPoolExecutor) and not _is_dask(pool):
+        # in-process or threads: the loop built above, not a new one per chunk
+        tasks = [(loop, *task[1:]) for task in tasks]
+    try:
+        check_picklable(spec, pool)
+        if callable(inputs):
+            check_picklable(inputs, pool, "inputs")
+        results = _run_chunks(
+            tasks, settings, bounds, pool, progress_bar(progress, total, "sweep", "run")
+        )
+    finally:
+        close()
+    meta = {
+        "loop": _loop_name(spec),
+        "t_final": st.t_final,
+        "dt": st.dt,
+        "solver": st.solver,
+        "seed": seed,
+        "vary": {
+            **{n: {"grid": v.tolist()} for n, v in grid},
+            **{n: {"uniform": list(lh)} for n, lh in rand},
+        },
+    }
+    result = _assemble(cols, results, metrics_only, meta)
+    warn_nonfinite(result.finite, result.nonfinite_time, "sweep", stacklevel=2)
+    return result
+
+
+def _check_draws(rand, samples, seed):
+    """Check that random entries have a sample count and a seed, and grids have neither."""
+    if seed is not None:
+        seed = V.integer("seed", seed, minimum=0)
+    if rand:
+        if samples is None:
+            raise ValueError(
+                f"n_samples is required with random (low, high) entries {[r[0] for r in rand]}"
+            )
+        if seed is None:
+            raise ValueError("seed is required with random (low, high) entries")
+    elif samples is not None:
+        raise ValueError(
+            "n_samples applies to random (low, high) entries of vary; a grid alone sets "
+            "the number of runs"
+        )
+    return samples, seed
+
+
+def _rows(vary, grid, rand, samples, seed) -> dict[str, np.ndarray]:
+    """Return the runs: the Cartesian product of the grid entries and the random samples."""
+    per_point = samples if rand else 1
+    shape = [v.size for _, v in grid] + [per_point]
+    idx = np.indices(shape).reshape(len(shape), -1)
+    cols: dict[str, np.ndarray] = {}
+    for k, (name, vals) in enumerate(grid):
+        cols[name] = vals[idx[k]]
+    rng = np.random.default_rng(seed)
+    for name, (low, high) in rand:  # drawn up front, in the order of vary
+        cols[name] = rng.uniform(low, high, per_point)[idx[-1]]
+    return {k: cols[k] for k in vary}
+
+
+def _split(plan, cols):
+    """Split the varied columns into initial states and parameters, checking them."""
+    x0 = {k: v for k, v in cols.items() if k in plan.state_labels}
+    params = {k: v for k, v in cols.items() if k not in plan.state_labels}
+    try:
+        plan.resolve_params(params or None, batch=True, where="vary")
+    except V.UnknownNameError as exc:
+        raise ValueError(
+            f"vary: {exc.name!r} is neither a state {plan.state_labels} nor a parameter of "
+            "the loop (name or 'block.parameter')"
+        ) from None
+    return x0, params
+
+
+def _run_chunks(tasks, settings, bounds, pool, bar) -> list[BatchResult]:
+    """Run every chunk in-process or on the executor, in order of the rows."""
+    results: list[BatchResult | None] = [None] * len(tasks)
+    try:
+        if pool is None:
+            for i, task in enumerate(tasks):
+                results[i] = _run_chunk(*task, settings)
+                if bar is not None:
+                    bar.update(bounds[i][1] - bounds[i][0])
+        else:
+            futures = {pool.submit(_run_chunk, *task, settings): i for i, task in enumerate(tasks)}
+            for fut in as_completed(futures):
+                i = futures[fut]
+                results[i] = fut.result()
+                if bar is not None:
+                    bar.update(bounds[i][1] - bounds[i][0])
+    finally:
+        if bar is not None:
+            bar.close()
+    return results
+
+
+def _is_dask(pool) -> bool:
+    return pool is not None and type(pool).__module__.split(".")[0] == "distributed"
+
+
+def _loop_name(spec) -> str:
+    if isinstance(spec, str):
+        return spec
+    if isinstance(spec, ct.InputOutputSystem):
+        return spec.name
+    return getattr(spec, "__qualname__", repr(spec))
+
+
+def _assemble(cols, results, metrics_only, meta) -> SweepResult:
+    """Return one result from the chunks' results, rows in order."""
+    metrics = {k: np.concatenate([r.metrics[k] for r in results]) for k in results[0].metrics}
+    return SweepResult(
+        inputs=cols,
+        metrics=MetricTable(metrics),
+        finite=np.concatenate([r.finite for r in results]),
+        nonfinite_time=np.concatenate([r.nonfinite_time for r in results]),
+        time=None if metrics_only else results[0].time,
+        outputs=None if metrics_only else np.concatenate([r.outputs for r in results], axis=0),
+        output_labels=list(results[0].output_labels),
+        meta=meta,
+    )

@@ -1,0 +1,42 @@
+"""Studies: the thesis's reproductions and the toolkit's own studies, over the layers below.
+
+The design registry (:mod:`rovctl.studies.registry`)
+    CATALOG, AUDIT_DESIGNS, audit_design, loop_design -- every design by name: its loop,
+    draws, bands, bounds and claims.
+Reproductions (:mod:`rovctl.studies.thesis`, :mod:`rovctl.studies.observer`)
+    table_5_1, reproduce_table_5_1, reproduce_observer, reproduce_output_feedback.
+The audit (:mod:`rovctl.studies.audits`)
+    bounds_report, audit, AuditResult.
+Tuning (:mod:`rovctl.studies.tuning`)
+    tune, TuneResult.
+Comparisons (:mod:`rovctl.studies.comparison`, :mod:`rovctl.studies.digital`)
+    compare_designs, digital_study.
+Figures (:mod:`rovctl.studies.plotting`)
+    The only module that imports matplotlib; not imported here.
+"""
+
+from .audits import AuditResult, audit, bounds_report
+from .comparison import compare_designs
+from .digital import digital_study
+from .observer import reproduce_observer, reproduce_output_feedback
+from .registry import AUDIT_DESIGNS, CATALOG, audit_design, loop_design
+from .thesis import reproduce_table_5_1, table_5_1
+from .tuning import TuneResult, tune
+
+__all__ = [
+    "AUDIT_DESIGNS",
+    "CATALOG",
+    "AuditResult",
+    "TuneResult",
+    "audit",
+    "audit_design",
+    "bounds_report",
+    "compare_designs",
+    "digital_study",
+    "loop_design",
+    "reproduce_observer",
+    "reproduce_output_feedback",
+    "reproduce_table_5_1",
+    "table_5_1",
+    "tune",
+]

@@ -1,0 +1,736 @@
+r"""Robust tuning: the gains that minimise a criterion over many scenarios, :func:`tune`.
+
+The thesis picks its gains by hand. :func:`tune` searches them: it minimises one of the
+recorded criteria (IAE, ITAE, ISE of an error, ISV, total variation and peak of the
+control, settling time) taken over the worst case, or a chosen quantile, of a set of
+scenarios (initial states, model mismatch, disturbance amplitudes drawn uniformly from
+stated ranges), subject to constraints on the same criteria and, optionally, on a
+settling-time bound of the controller's theorem (``T <= T_max``, only where the bound
+applies).
+
+The search is SciPy's :func:`scipy.optimize.differential_evolution` with
+``vectorized=True`` and ``updating='deferred'``: each generation proposes a whole
+population at once, and the population is evaluated as **one** batch of
+``popsize x scenarios`` runs of :func:`rovctl.simulate_batch` (metrics only), the gains
+varying along the batch axis as parameter arrays. Constraints are SciPy's (Lampinen's
+rule): a feasible member beats an infeasible one, infeasible members compare by their
+total violation, so an infeasible problem ends on the least-violating gains and is
+reported as infeasible. The scenarios can be split across an executor (a process pool,
+threads or a ``dask.distributed`` cluster), as :func:`rovctl.sweep` splits runs.
+
+Every random draw comes from the seed: the tuning scenarios from ``seed``, the initial
+population (a Latin hypercube) and the evolution from a stream derived from it, and the
+validation scenarios from ``validation_seed`` (default ``seed + 1``), so the same seed
+gives the same result whatever the executor.
+"""
+
+from __future__ import annotations
+
+import inspect
+import math
+import time
+import warnings
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass, field
+
+import control as ct
+import numpy as np
+
+from ...core import validation as V
+from ...core.progress import progress_bar
+from ...core.records import Exportable, jsonable
+from ...engine.batch import AUTO
+from ...engine.plan import loop_plan
+from ...engine.sweeps import check_picklable, make_executor
+from .evaluator import (
+    BOUND_KEYS,
+    FINITE_VIOLATION_MAX,
+    METRICS,
+    NONFINITE_VIOLATION,
+    PENALTY,
+    Evaluator,
+    check_param,
+    check_spec,
+    check_vary,
+    default_value,
+    design_loop,
+    draw,
+    loop_of,
+    mismatch_ranges,
+    parse_constraint,
+    report,
+    setup,
+)
+
+__all__ = [
+    "BOUND_KEYS",
+    "FINITE_VIOLATION_MAX",
+    "METRICS",
+    "NONFINITE_VIOLATION",
+    "PENALTY",
+    "TuneResult",
+    "evaluate_gains",
+    "mismatch_ranges",
+    "parse_constraint",
+    "tune",
+]
+
+# --- the result ------------------------------------------------------------------------
+
+
+@dataclass
+class TuneResult(Exportable):
+    """Result of :func:`tune`.
+
+    Attributes
+    ----------
+    design : str
+        Tuned design or loop name.
+    gains : dict of str to float
+        The best gains found (feasible) or, for an infeasible problem, the least
+        violating ones.
+    bounds : dict of str to (float, float)
+        The search range of each gain.
+    objective : str
+        The minimised criterion (canonical name, e.g. ``'itae_e1'``).
+    constraints : list of str
+        The constraints (``'isv<=400'``).
+    quantile : float or None
+        The quantile of the scenarios taken (None: the worst case).
+    tuning : dict
+        The best gains on the tuning scenarios: ``objective``, ``constraints`` (value
+        of each constrained criterion), ``violation`` (sum of the relative violations),
+        ``feasible``, ``n_scenarios``, ``seed``.
+    validation : dict
+        The same on a fresh set of scenarios drawn with ``validation_seed``; a gap to
+        ``tuning`` shows overfitting to the tuning draws.
+    baseline : dict or None
+        The loop's own gains (for a thesis design: the thesis's, eq. 5.1): ``gains``,
+        ``tuning`` and ``validation`` as above; None when a tuned parameter has no
+        numeric default.
+    history : list of dict
+        Per generation (0: the initial population): ``generation``, ``evaluated``
+        (members simulated), ``feasible`` (feasible members among them),
+        ``best_objective`` (best feasible so far, None before the first),
+        ``best_violation`` (smallest violation so far), ``elapsed_s``.
+    feasible : bool
+        The gains meet every constraint on the tuning scenarios.
+    success : bool
+        Feasible with a finite objective; never True for an infeasible problem.
+    message : str
+        What happened, in words that agree with `feasible` and `success`: feasible and
+        whether the search converged or stopped at its generation limit, or why the
+        result is infeasible or not finite.
+    n_runs : int
+        Closed-loop runs simulated: the populations, the baseline gains on the tuning
+        scenarios (SciPy's scaling of the initial population moves a seeded member by a
+        rounding step, so the baseline is simulated at its exact gains), and the
+        validation; a member met again comes from the cache and is not simulated again.
+    elapsed_s : float
+        Wall time, s.
+    meta : dict
+        The settings: horizon, step, solver, band, ranges of the scenarios, seeds,
+        population size, generations, executor parts.
+    """
+
+    design: str
+    gains: dict
+    bounds: dict
+    objective: str
+    constraints: list
+    quantile: float | None
+    tuning: dict
+    validation: dict
+    baseline: dict | None
+    history: list
+    feasible: bool
+    success: bool
+    message: str
+    n_runs: int
+    elapsed_s: float
+    meta: dict = field(default_factory=dict)
+
+    def as_dict(self) -> dict:
+        """Return the result as strict-JSON data (non-finite numbers become None)."""
+        return jsonable(
+            {
+                "design": self.design,
+                "gains": self.gains,
+                "bounds": self.bounds,
+                "objective": self.objective,
+                "constraints": self.constraints,
+                "quantile": self.quantile,
+                "tuning": self.tuning,
+                "validation": self.validation,
+                "baseline": self.baseline,
+                "history": self.history,
+                "feasible": self.feasible,
+                "success": self.success,
+                "message": self.message,
+                "n_runs": self.n_runs,
+                "elapsed_s": self.elapsed_s,
+                "meta": self.meta,
+            }
+        )
+
+    def format_text(self) -> str:
+        """Return a plain-text report: gains and criteria, tuned beside the baseline.
+
+        Returns
+        -------
+        str
+            The report.
+        """
+        q = "worst case" if self.quantile is None else f"quantile {self.quantile:g}"
+        lines = [
+            f"tune {self.design}: minimise {self.objective} ({q} over the scenarios)"
+            + (f" subject to {', '.join(self.constraints)}" if self.constraints else ""),
+            "result: "
+            + (
+                self.message
+                if self.feasible
+                else self.message.replace("infeasible", "INFEASIBLE", 1)
+            ),
+            "",
+        ]
+        base = self.baseline
+        head = f"{'gain':<22}{'range':>22}{'tuned':>12}"
+        lines.append(head + (f"{'baseline':>12}" if base else ""))
+        for k, v in self.gains.items():
+            lo, hi = self.bounds[k]
+            row = f"{k:<22}{f'[{lo:g}, {hi:g}]':>22}{v:>12.5g}"
+            if base:
+                row += f"{base['gains'][k]:>12.5g}"
+            lines.append(row)
+        lines.append("")
+        cols = [("tuned, tuning", self.tuning), ("tuned, validation", self.validation)]
+        if base:
+            cols += [
+                ("baseline, tuning", base["tuning"]),
+                ("baseline, valid.", base["validation"]),
+            ]
+        lines.append(f"{'criterion':<22}" + "".join(f"{c:>19}" for c, _ in cols))
+        rows = [self.objective, *self.constraints]
+        for r in rows:
+            line = f"{r:<22}"
+            for _, d in cols:
+                v = d["objective"] if r == self.objective else d["constraints"][r]
+                line += f"{v:>19.6g}"
+            lines.append(line)
+        line = f"{'feasible':<22}" + "".join(f"{d['feasible']!s:>19}" for _, d in cols)
+        lines.append(line)
+        n_t, n_v = self.tuning["n_scenarios"], self.validation["n_scenarios"]
+        lines += [
+            "",
+            f"{len(self.history) - 1} generations, {self.n_runs} runs, {self.elapsed_s:.1f} s; "
+            f"{n_t} tuning scenarios (seed {self.tuning['seed']}), {n_v} validation "
+            f"scenarios (seed {self.validation['seed']})",
+        ]
+        return "\n".join(lines)
+
+
+# --- the tuning ---------------------------------------------------------------------
+
+
+def _lhs(rng, n: int, lows, highs) -> np.ndarray:
+    d = len(lows)
+    u = np.empty((n, d))
+    for i in range(d):
+        u[:, i] = (rng.permutation(n) + rng.uniform(size=n)) / n
+    return lows + u * (highs - lows)
+
+
+def tune(
+    loop_or_design: str | ct.NonlinearIOSystem | Callable,
+    vary: Mapping[str, tuple[float, float]],
+    *,
+    objective: str = "itae",
+    constraints: Sequence | Mapping | str | None = None,
+    scenarios: int = 50,
+    ranges: Mapping[str, tuple[float, float]] | None = None,
+    seed: int = 0,
+    quantile: float | None = None,
+    generations: int = 30,
+    popsize: int = 15,
+    params: Mapping[str, float] | None = None,
+    t_final: float | None = None,
+    dt: float | None = None,
+    solver="ode4",
+    tol: float = 1e-3,
+    validation: int | None = None,
+    validation_seed: int | None = None,
+    executor=None,
+    parts: int | None = None,
+    rtol: float = 0.01,
+    mutation: float | tuple[float, float] = (0.5, 1.0),
+    recombination: float = 0.7,
+    errors: Sequence[str] | str | None = AUTO,
+    control: str | None = AUTO,
+    include_current: bool = True,
+    progress: bool | None = None,
+) -> TuneResult:
+    r"""Tune gains for the best worst-case (or quantile) criterion over many scenarios.
+
+    Minimises ``objective`` over the box ``vary`` with
+    :func:`scipy.optimize.differential_evolution` (``vectorized=True``,
+    ``updating='deferred'``), each population evaluated as one metrics-only batch of
+    ``popsize x scenarios`` runs (:func:`rovctl.simulate_batch`). A member's criterion
+    is its worst value over the scenarios (``quantile=None``) or the given quantile;
+    constraints are taken the same way, and a feasible member always beats an
+    infeasible one.
+
+    Parameters
+    ----------
+    loop_or_design : str, control.NonlinearIOSystem or callable
+        A controller design of :data:`rovctl.studies.registry.CATALOG` (``'ntsmc1'``,
+        ``'ntsmc2'``, ``'antsmc1'``, ``'antsmc2'``, ``'ntsmc1_ft'``, ``'toism'``: the
+        thesis case of eqs. 5.1-5.2 around it), a loop (any system
+        :func:`rovctl.simulate_batch` runs, a user's ``control.nlsys`` included), or a
+        zero-argument callable returning one (what a process pool can send).
+    vary : dict of str to (float, float)
+        The gains to tune and their search ranges, low < high: parameter keys as in
+        :func:`rovctl.simulate_batch` (``'controller.k'``; a bare ``'k'`` sets every
+        block that has it). Must not be empty.
+    objective : str, default 'itae'
+        The criterion to minimise, a key of :data:`rovctl.studies.tuning.evaluator.METRICS`
+        (``'iae'``, ``'itae'``, ``'ise'`` of ``e1`` or ``'itae_e2'`` of another signal;
+        ``'isv'``; ``'tv'``; ``'settle'``; ``'peak_u'``), case-insensitive.
+    constraints : str, sequence or dict, optional
+        ``'METRIC<=VALUE'`` / ``'METRIC>=VALUE'`` strings (or ``(metric, op, value)``
+        tuples, or a dict metric -> upper limit), on the criteria of
+        :data:`rovctl.studies.tuning.evaluator.METRICS` and on the settling-time bounds
+        :data:`rovctl.studies.tuning.evaluator.BOUND_KEYS` (``'T<=5'``: the total bound of
+        :func:`rovctl.controller_bounds`, evaluated per run from its initial errors and
+        the candidate's gains; a bound that does not apply counts as violated). Each
+        is taken over the scenarios as the objective is.
+    scenarios : int, default 50
+        Number of tuning scenarios S, >= 1, drawn uniformly from `ranges` with `seed`.
+    ranges : dict of str to (float, float), optional
+        What a scenario draws, low <= high: initial states (``'plant_theta'``, rad;
+        ``'plant_q'``, rad/s), model mismatch (``'plant.b'``, ...; see
+        :func:`rovctl.studies.tuning.mismatch_ranges`), disturbance amplitudes
+        (``'disturbance.c1'``), any parameter key not tuned. Default for a design name
+        :data:`rovctl.studies.registry.CONTROLLER_RANGES` (initial angle and rate in (-6, 6)),
+        for a loop none (every scenario is the nominal run). Given ranges are all that is
+        drawn (``ranges=mismatch_ranges(0.2)`` runs from the design's initial state).
+    seed : int, default 0
+        Seed of the tuning scenarios (``numpy.random.default_rng(seed)``, drawn in the
+        order of `ranges`) and, through ``default_rng([seed, 1])``, of the initial
+        population and the evolution; >= 0.
+    quantile : float, optional
+        Take this quantile of each criterion over the scenarios (in (0, 1]; the
+        scenarios' value at or just above it, NumPy's ``method='higher'``; for a
+        ``>=`` constraint the mirrored lower quantile) instead of the worst case.
+    generations : int, default 30
+        Generations of the evolution after the initial population (SciPy's
+        ``maxiter``), >= 1.
+    popsize : int, default 15
+        Members of the population (total, not per gain as in SciPy), >= 5: one batch
+        is ``popsize x scenarios`` runs.
+    params : dict of str to float, optional
+        Fixed parameter overrides for every run (``{'controller.beta': 0.6}``).
+    t_final : float, optional
+        Horizon, s; default 20 (the thesis's) for a design name and 10 for a loop.
+    dt : float, optional
+        Fixed step, s; default 1e-3.
+    solver : str or FixedStepSolver subclass, default 'ode4'
+        Fixed-step method, as in :func:`rovctl.simulate_batch`.
+    tol : float, default 1e-3
+        Band of the settling criteria (``settle``: ``|e1| <= tol`` from then on), > 0,
+        in the signal's unit (rad for ``e1``).
+    validation : int, optional
+        Number of validation scenarios, >= 1; default `scenarios`.
+    validation_seed : int, optional
+        Seed of the validation scenarios, >= 0; default ``seed + 1``.
+    executor : None, 'serial', 'process', 'dask-local' or concurrent.futures.Executor
+        Where the parts of each batch run: None / ``'serial'`` in-process (one batch per
+        population); ``'process'`` a local process pool; ``'dask-local'`` a local Dask
+        cluster; or any Executor (``client.get_executor()`` of a ``dask.distributed``
+        client). The pool is made once and used for every generation.
+    parts : int, optional
+        Split the scenarios of each batch into this many parts, one task each (>= 1);
+        default 1 in-process and ``os.cpu_count()`` on an executor.
+    rtol : float, default 0.01
+        Stop before `generations` once the population's objectives agree within this
+        relative spread (SciPy's ``tol``), >= 0; 0 runs every generation.
+    mutation : float or (float, float), default (0.5, 1.0)
+        Differential weight (dithered between the two values), as in SciPy.
+    recombination : float, default 0.7
+        Crossover probability, in [0, 1].
+    errors : sequence of str, 'auto' or None, default 'auto'
+        Extra error signals to record (the criteria named in `objective` and
+        `constraints` are always recorded).
+    control : str, 'auto' or None, default 'auto'
+        Control signal of ``isv``, ``tv``, ``peak_u`` (``'auto'``: the loop's ``u``).
+    include_current : bool, default True
+        Put the loop's own gains (for a thesis design, eq. 5.1's) into the initial
+        population when they lie in the ranges, so the search starts from them and the
+        result is never worse than them on the tuning scenarios.
+    progress : bool, optional
+        Show a progress bar (one step per generation) on stderr; default only when
+        stderr is a terminal.
+
+    Returns
+    -------
+    TuneResult
+        Best gains, their criteria on the tuning and the validation scenarios (and the
+        loop's own gains beside them), history per generation, feasibility.
+
+    Raises
+    ------
+    ValueError
+        For an empty `vary`, a range with low >= high, an unknown parameter (the message
+        lists the loop's parameters), an unknown metric in `objective` or `constraints`
+        (the message lists the metrics), bad counts, seeds, quantile, horizon or step.
+    TypeError
+        For values that are not numbers or a `loop_or_design` of the wrong kind.
+
+    Examples
+    --------
+    >>> import rovctl
+    >>> res = rovctl.tune(
+    ...     "ntsmc1", {"controller.k": (0.5, 3.0)}, objective="iae", scenarios=2,
+    ...     generations=1, popsize=5, t_final=0.5, dt=1e-2, seed=0,
+    ... )
+    >>> res.success, sorted(res.gains)
+    (True, ['controller.k'])
+    """
+    start = time.perf_counter()
+    spec = check_spec(loop_or_design)
+    loop = loop_of(spec) if not isinstance(spec, str) else design_loop(spec)
+    plan = loop_plan(loop)
+    plan.require_order("tune")
+    bounds = check_vary(plan, vary)
+    names = list(bounds)
+    S = V.integer("scenarios", scenarios, minimum=1)
+    nv = S if validation is None else V.integer("validation", validation, minimum=1)
+    seed = V.integer("seed", seed, minimum=0)
+    vseed = (
+        seed + 1
+        if validation_seed is None
+        else V.integer("validation_seed", validation_seed, minimum=0)
+    )
+    generations = V.integer("generations", generations, minimum=1)
+    popsize = V.integer("popsize", popsize, minimum=5)
+    rtol = V.nonnegative("rtol", rtol)
+    recombination = V.finite("recombination", recombination)
+    if not 0.0 <= recombination <= 1.0:
+        raise ValueError(f"recombination must lie in [0, 1], got {recombination!r}")
+    ctx, scen_ranges, st = setup(
+        spec,
+        loop,
+        plan,
+        names,
+        objective=objective,
+        constraints=constraints,
+        ranges=ranges,
+        params=params,
+        quantile=quantile,
+        t_final=t_final,
+        dt=dt,
+        solver=solver,
+        tol=tol,
+        errors=errors,
+        control=control,
+        n_batch=popsize * S,
+        executor=executor,
+        parts=parts,
+    )
+    obj, cons, fixed, tol = ctx.objective, ctx.constraints, ctx.fixed, ctx.settings["tol"]
+    n_parts = ctx.n_parts
+    draws = draw(scen_ranges, S, seed)
+    vdraws = draw(scen_ranges, nv, vseed)
+
+    pool, close = make_executor(executor, n_parts, default="serial")
+    if pool is not None:
+        check_picklable(spec, pool, "loop_or_design")
+    ctx.pool = pool
+    ev = Evaluator(ctx, draws, S)
+    history: list[dict] = []
+    best = [math.inf, math.inf]  # (violation, objective), the feasibility rule's order
+    bar = progress_bar(progress, generations + 1, "tune", "gen")
+
+    def batch(X):
+        results = ev.evaluate(X)
+        if ev.new == 0:  # SciPy re-checking a member it has: no generation
+            return results
+        for r in results:
+            key = (r["violation"], r["objective"] if r["feasible"] else math.inf)
+            if key < tuple(best):
+                best[:] = key
+        history.append(
+            {
+                "generation": len(history),
+                "evaluated": ev.new,
+                "feasible": sum(r["feasible"] for r in results),
+                "best_objective": best[1] if best[0] == 0.0 and math.isfinite(best[1]) else None,
+                "best_violation": best[0],
+                "elapsed_s": time.perf_counter() - start,
+            }
+        )
+        if bar is not None:
+            bar.update()
+        return results
+
+    def energies(x):  # x: (N, P)
+        return np.array([r["energy"] for r in ev.evaluate(np.asarray(x).T)])
+
+    def gfun(x):  # the whole trial population: one batch (a generation)
+        if np.ndim(x) == 1:  # SciPy's probe for the number of constraints: no runs
+            return np.zeros(len(cons))
+        rs = batch(np.asarray(x).T)
+        return np.stack([r["g"] for r in rs], axis=1)
+
+    lows = np.array([b[0] for b in bounds.values()])
+    highs = np.array([b[1] for b in bounds.values()])
+    rng = np.random.default_rng([seed, 1])
+    init = _lhs(rng, popsize, lows, highs)
+    base_gains = {k: default_value(plan, k) for k in names}
+    has_base = all(v is not None for v in base_gains.values())
+    if include_current and has_base:
+        current = np.array([base_gains[k] for k in names])
+        if np.all((current >= lows) & (current <= highs)):
+            init[0] = current
+    kwargs = {
+        "maxiter": generations,
+        "init": init,
+        "tol": rtol,
+        "atol": 0.0,
+        "mutation": mutation,
+        "recombination": recombination,
+        "polish": False,
+        "vectorized": True,
+        "updating": "deferred",
+    }
+    sig = inspect.signature(_de()).parameters
+    kwargs["rng" if "rng" in sig else "seed"] = rng
+    if cons:
+        from scipy.optimize import NonlinearConstraint
+
+        kwargs["constraints"] = NonlinearConstraint(gfun, -np.inf, 0.0)
+        func = energies
+    else:
+
+        def func(x):
+            return np.array([r["energy"] for r in batch(np.asarray(x).T)])
+
+    try:
+        with warnings.catch_warnings():
+            # Candidate gains lie outside theorems' hypotheses all the time.
+            warnings.simplefilter("ignore", V.TheoremConditionWarning)
+            de = _de()(func, list(zip(lows, highs, strict=True)), **kwargs)
+            x = np.clip(np.asarray(de.x, dtype=float), lows, highs)
+            s_tune = ev.evaluate(x[None, :])[0]
+            vev = Evaluator(ctx, vdraws, nv)
+            X_val = np.array([x, [base_gains[k] for k in names]]) if has_base else x[None, :]
+            s_val = vev.evaluate(X_val)
+            s_base = ev.evaluate(X_val[1:])[0] if has_base else None
+    finally:
+        if bar is not None:
+            bar.close()
+        close()
+
+    feasible = bool(s_tune["feasible"])
+    success = feasible and math.isfinite(s_tune["objective"])
+    if not feasible:
+        worst = ", ".join(
+            f"{c.text} (got {s_tune['constraints'][c.text]:.6g})"
+            for c, gi in zip(cons, s_tune["g"], strict=True)
+            if gi > 0.0
+        )
+        message = (
+            "infeasible: no gains found in the ranges meet the constraints on the tuning "
+            f"scenarios; the least-violating gains are reported, violating {worst} (total "
+            f"relative violation {s_tune['violation']:.4g})"
+        )
+    elif not success:
+        message = (
+            f"feasible, but the objective {obj.name} is not finite for the best gains "
+            "(not settled?)"
+        )
+    else:
+        gens = f"{int(de.nit)} generation{'' if int(de.nit) == 1 else 's'}"
+        message = "feasible: the tuned gains meet every constraint on the tuning scenarios; " + (
+            f"the search converged in {gens}"
+            if de.success
+            else f"the search stopped at its limit of {gens}, not converged"
+        )
+    n_runs = ev.runs + vev.runs
+    meta = {
+        "t_final": st.t_final,
+        "dt": st.dt,
+        "solver": st.solver,
+        "tol": tol,
+        "ranges": {k: list(v) for k, v in scen_ranges.items()},
+        "params": fixed,
+        "seed": seed,
+        "validation_seed": vseed,
+        "popsize": popsize,
+        "generations": generations,
+        "parts": n_parts,
+        "optimizer": "scipy.optimize.differential_evolution",
+        "nit": int(de.nit),
+    }
+    baseline = None
+    if has_base:
+        baseline = {
+            "gains": base_gains,
+            "tuning": report(s_base, S, seed),
+            "validation": report(s_val[1], nv, vseed),
+        }
+    name = spec if isinstance(spec, str) else getattr(loop, "name", "loop")
+    return TuneResult(
+        design=name,
+        gains={k: float(v) for k, v in zip(names, x, strict=True)},
+        bounds={k: tuple(v) for k, v in bounds.items()},
+        objective=obj.name,
+        constraints=[c.text for c in cons],
+        quantile=quantile,
+        tuning=report(s_tune, S, seed),
+        validation=report(s_val[0], nv, vseed),
+        baseline=baseline,
+        history=history,
+        feasible=feasible,
+        success=success,
+        message=message,
+        n_runs=int(n_runs),
+        elapsed_s=time.perf_counter() - start,
+        meta=meta,
+    )
+
+
+def evaluate_gains(
+    loop_or_design: str | ct.NonlinearIOSystem | Callable,
+    gains: Mapping[str, float] | Sequence[Mapping[str, float]],
+    *,
+    objective: str = "itae",
+    constraints: Sequence | Mapping | str | None = None,
+    scenarios: int = 50,
+    ranges: Mapping[str, tuple[float, float]] | None = None,
+    seed: int = 0,
+    quantile: float | None = None,
+    params: Mapping[str, float] | None = None,
+    t_final: float | None = None,
+    dt: float | None = None,
+    solver="ode4",
+    tol: float = 1e-3,
+    executor=None,
+    parts: int | None = None,
+) -> dict | list[dict]:
+    r"""Evaluate given gains over scenarios as :func:`tune` does, in one batch.
+
+    One evaluation of :func:`tune`'s objective: each gain vector is simulated on the
+    same `scenarios` draws, and each criterion is taken over them (worst case or
+    `quantile`). Several gain vectors are evaluated together, as one batch of
+    ``len(gains) x scenarios`` runs (e.g. the thesis's gains beside tuned ones on a
+    validation set).
+
+    Parameters
+    ----------
+    loop_or_design : str, control.NonlinearIOSystem or callable
+        As in :func:`tune`.
+    gains : dict of str to float, or sequence of such dicts
+        Parameter values (the same keys in every dict), as :func:`tune`'s `vary` keys.
+    objective : str, default 'itae'
+        Criterion, a key of :data:`~rovctl.studies.tuning.evaluator.METRICS`.
+    constraints : str, sequence or dict, optional
+        Constraints, as in :func:`tune`.
+    scenarios : int, default 50
+        Number of scenarios S, >= 1.
+    ranges : dict of str to (float, float), optional
+        Scenario draws, as in :func:`tune`.
+    seed : int, default 0
+        Seed of the draws, >= 0 (the same draws as :func:`tune` with this seed).
+    quantile : float, optional
+        Quantile in (0, 1] instead of the worst case.
+    params : dict of str to float, optional
+        Fixed parameter overrides.
+    t_final : float, optional
+        Horizon, s (default 20 for a design name, 10 for a loop).
+    dt : float, optional
+        Step, s (default 1e-3).
+    solver : str or FixedStepSolver subclass, default 'ode4'
+        Fixed-step method.
+    tol : float, default 1e-3
+        Band of the settling criteria, > 0.
+    executor : None, 'serial', 'process', 'dask-local' or concurrent.futures.Executor
+        Where the parts run, as in :func:`tune`.
+    parts : int, optional
+        Split the scenarios into this many tasks, >= 1.
+
+    Returns
+    -------
+    dict or list of dict
+        Per gain vector: ``objective``, ``constraints`` (value of each), ``violation``,
+        ``feasible``, ``n_scenarios``, ``seed``; a list when `gains` is a sequence.
+
+    Raises
+    ------
+    ValueError
+        As :func:`tune` for unknown names, metrics, bad counts or values.
+
+    Examples
+    --------
+    >>> from rovctl.studies.tuning.search import evaluate_gains
+    >>> r = evaluate_gains("ntsmc1", {"controller.k": 1.0}, objective="iae",
+    ...                    scenarios=2, t_final=0.5, dt=1e-2)
+    >>> sorted(r)
+    ['constraints', 'feasible', 'n_scenarios', 'objective', 'seed', 'violation']
+    """
+    single = isinstance(gains, Mapping)
+    rows = [gains] if single else list(gains)
+    if not rows or not all(isinstance(g, Mapping) for g in rows):
+        raise ValueError("gains must be a dict name -> value or a non-empty list of them")
+    names = list(rows[0])
+    if not names or any(list(g) != names for g in rows):
+        raise ValueError(f"gains: every dict must name the same parameters, got {rows!r}")
+    X = np.array([[V.finite(f"gains[{k!r}]", g[k]) for k in names] for g in rows])
+    spec = check_spec(loop_or_design)
+    loop = loop_of(spec) if not isinstance(spec, str) else design_loop(spec)
+    plan = loop_plan(loop)
+    plan.require_order("evaluate_gains")
+    for i, k in enumerate(names):
+        check_param(plan, k, X[:, i], "gains")
+    S = V.integer("scenarios", scenarios, minimum=1)
+    seed = V.integer("seed", seed, minimum=0)
+    ctx, scen_ranges, _ = setup(
+        spec,
+        loop,
+        plan,
+        names,
+        objective=objective,
+        constraints=constraints,
+        ranges=ranges,
+        params=params,
+        quantile=quantile,
+        t_final=t_final,
+        dt=dt,
+        solver=solver,
+        tol=tol,
+        errors=None,
+        control=AUTO,
+        n_batch=len(rows) * S,
+        executor=executor,
+        parts=parts,
+    )
+    pool, close = make_executor(executor, ctx.n_parts, default="serial")
+    try:
+        check_picklable(spec, pool, "loop_or_design")
+    except TypeError:
+        close()
+        raise
+    ctx.pool = pool
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", V.TheoremConditionWarning)
+            out = Evaluator(ctx, draw(scen_ranges, S, seed), S).evaluate(X)
+    finally:
+        close()
+    reports = [report(r, S, seed) for r in out]
+    return reports[0] if single else reports
+
+
+def _de():
+    from scipy.optimize import differential_evolution
+
+    return differential_evolution
