@@ -249,3 +249,30 @@ def test_cli_digital_plots_into_a_file_one_line_exit_2(capsys, tmp_path):
     assert main(["reproduce", "digital", "--plots", str(f)]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "is a file" in err[0]
+
+
+class _CountingBar:
+    def __init__(self, total):
+        self.total, self.n, self.closed = total, 0, False
+
+    def update(self, k=1):
+        self.n += k
+
+    def close(self):
+        self.closed = True
+
+
+def test_progress_counts_up_to_its_total(monkeypatch, quiet):
+    # two designs x two sample times, three variants in two groups (with and without delay)
+    bars = []
+
+    def bar(progress, total, desc, unit, **kw):
+        bars.append(_CountingBar(total))
+        return bars[-1]
+
+    monkeypatch.setattr(D, "progress_bar", bar)
+    D.digital_study(
+        ("pid", "lqr"), (5e-2, 1e-1), variants=("ideal", "delay", "noise"), t_final=5.5, dt=1e-2
+    )
+    (b,) = bars
+    assert b.total == 4 and b.n == 4 and b.closed

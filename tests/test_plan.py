@@ -361,6 +361,18 @@ def test_probe_surfaces_a_user_output_function_that_always_raises():
         rovctl.simulate(loop, 0.01, dt=1e-3)
 
 
+def test_probe_shows_a_parameter_check_that_fails_everywhere_as_itself():
+    def out(t, x, u, p):
+        if p["g"] == 0:
+            raise ValueError("g must be nonzero, got 0")
+        return [u[0] / p["g"]]
+
+    sys_ = ct.nlsys(None, out, inputs=["a"], outputs=["y"], params={"g": 0.0}, name="div")
+    with pytest.raises(ValueError, match="g must be nonzero"):
+        probe_feedthrough(sys_)
+    assert probe_feedthrough(sys_, {"g": 2.0}) == {"y": ("a",)}
+
+
 def test_probe_keeps_a_function_defined_on_part_of_its_domain():
     # raises where x < 0 (the origin and the drawn points with x < 0), reads u elsewhere
     def out(t, x, u, p):

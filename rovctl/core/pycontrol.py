@@ -10,8 +10,9 @@ system evaluated with those parameters. Each is a private member of
 supported by checking these five functions against it (``tests/test_pycontrol.py``) and
 widening the pin.
 
-The suite runs on both ends of the range: the newest by the README's command, the oldest
-with ``python3 -m pip install 'control==0.10.1' && python3 -m pytest``.
+The suite runs on every release of the range: the README's command installs the newest;
+an older one, once the range has one, with ``python3 -m pip install 'control==X.Y.Z' &&
+python3 -m pytest``.
 """
 
 from __future__ import annotations
@@ -30,8 +31,14 @@ __all__ = [
     "state_derivative",
 ]
 
-CHECKED_RELEASES = ("0.10.1", "0.10.2")
-"""The python-control releases these internals were checked against (oldest, newest)."""
+CHECKED_RELEASES = ("0.10.2",)
+"""The python-control releases rovctl's suite passes on (oldest first).
+
+0.10.2 is the newest release on PyPI. 0.10.1 is not supported: an interconnection's
+default ``params`` there are ``{}`` instead of the union of its subsystems', which changes
+what ``input_output_response(loop, params=...)`` does on python-control's own path (the
+user guide's "one ``k`` for both" example) and what a discretized interconnection keeps;
+four tests fail on it (measured on rovctl 0.1 too, whose pin claimed 0.10.1)."""
 
 
 class ParameterHook(ct.NonlinearIOSystem):

@@ -144,6 +144,9 @@ def probe_feedthrough(
         outputs and the user function's own exception (chained as ``__cause__``).
         Declare the map with :func:`declare_feedthrough` if the function is defined
         only where no probe lands.
+    ValueError or TypeError
+        The function's own, when it raised the same one at every probe point (a check
+        of its parameters that fails wherever it is evaluated, as the run would).
 
     Examples
     --------
@@ -191,6 +194,12 @@ def probe_feedthrough(
                             reads[k].add(ins[j])
     if evaluated == 0:
         first = failures[0]
+        if isinstance(first, (ValueError, TypeError)) and all(
+            type(f) is type(first) and str(f) == str(first) for f in failures
+        ):
+            # the same check fails wherever the function is evaluated (its parameters are
+            # refused): the run would raise it too, so it is the error to show
+            raise first
         raise V.FeedthroughError(
             f"the output function of system {system.name!r} (outputs "
             f"{', '.join(outs)}) raised at every feedthrough probe point "

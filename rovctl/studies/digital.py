@@ -261,7 +261,7 @@ def digital_study(
     start = _time.perf_counter()
     runs: dict = {}
     series: dict = {}
-    bar = progress_bar(progress, len(designs) * len(sample_times), "digital", "loop")
+    bar = progress_bar(progress, len(designs) * len(sample_times), "digital", "design x Ts")
     try:
         for d in designs:
             make = table[d]
@@ -314,8 +314,8 @@ def digital_study(
                                 "e1": sig["e1"][i].copy(),
                                 "u": sig["u"][i].copy(),
                             }
-                    if bar is not None:
-                        bar.update()
+                if bar is not None:  # one (design, Ts): every variant of it is done
+                    bar.update()
     finally:
         if bar is not None:
             bar.close()
