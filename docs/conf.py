@@ -95,12 +95,22 @@ MATHJAX_LOCAL = (MATHJAX_PACKAGE / "es5" / "tex-chtml.js").is_file()
 mathjax_path = "mathjax/tex-chtml.js" if MATHJAX_LOCAL else MATHJAX_CDN
 
 # -- HTML -------------------------------------------------------------------------------
-html_theme = "alabaster"
-html_static_path = []
+html_theme = "pydata_sphinx_theme"
+html_static_path = ["_static"]
+html_css_files = ["rovctl.css"]
+html_title = f"rovctl {release}"
 html_theme_options = {
-    "description": "Finite-time sliding-mode control as python-control blocks",
-    "fixed_sidebar": True,
+    # no external links or analytics: the pages work offline
+    "navigation_with_keys": False,
+    "show_toc_level": 2,
+    "navbar_align": "left",
+    "header_links_before_dropdown": 4,
+    "secondary_sidebar_items": ["page-toc"],
+    "footer_start": ["copyright"],
+    "footer_end": [],
 }
+# no left sidebar: the pages are one level deep, and the body gets the width
+html_sidebars = {"**": []}
 
 
 # -- API completeness -------------------------------------------------------------------

@@ -40,6 +40,19 @@ REPRODUCTIONS = ("table-5.1", "observer", "output-feedback")
 STUDIES = ("baselines", "digital")
 """Studies beyond the thesis ``rovctl reproduce`` runs by name only (not in 'all')."""
 
+REPRODUCE_HELP = """\
+what each choice runs (wall time on a two-core machine, python-control's path for the
+thesis's runs; baselines and digital measured with other work running):
+  all              table-5.1, observer and output-feedback (about 95 s)
+  table-5.1        Table 5.1: the four designs' criteria beside the printed ones, the
+                   chattering index and the theorems' bounds beside measured settling (22 s)
+  observer         the observer case of section 5.3, Figures 5.9-5.10 (20 s)
+  output-feedback  each design through each observer beside state feedback (70 s)
+  baselines        every design and the baselines continuous, sampled at 10 ms and with
+                   a 20 % model error (not in all; about 4 min)
+  digital          every design sampled at 1-50 ms, ideal, saturated, noisy, delayed
+                   (not in all; about 11 min)"""
+
 
 def _design_name(text: str) -> str:
     return text.lower().replace("-", "_")
@@ -451,23 +464,30 @@ def _cmd_designs(args) -> int:
     return 0
 
 
-def build_parser() -> argparse.ArgumentParser:
-    """Return the ``rovctl`` argument parser."""
-    p = _Parser(prog="rovctl", description="Finite-time sliding-mode control toolkit.")
-    p.add_argument(
-        "--debug",
-        action="store_true",
-        help="on an error, print the traceback too (also with ROVCTL_DEBUG=1)",
+def _add_reproduce(sub) -> None:
+    """Add ``rovctl reproduce`` to the subcommands."""
+    r = sub.add_parser(
+        "reproduce",
+        help="reproduce the thesis's results",
+        description="Reproduce the thesis's results, or run one of the toolkit's studies.",
+        epilog=REPRODUCE_HELP,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
     )
-    sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
-
-    r = sub.add_parser("reproduce", help="reproduce the thesis's results")
-    r.add_argument("what", nargs="?", default="all", choices=("all", *REPRODUCTIONS, *STUDIES))
+    r.add_argument(
+        "what",
+        nargs="?",
+        default="all",
+        choices=("all", *REPRODUCTIONS, *STUDIES),
+        help="what to run (default all: table-5.1, observer and output-feedback)",
+    )
     r.add_argument("--format", choices=("text", "json"), default="text")
     r.add_argument("--plots", metavar="DIR", help="write the figures as PNG into DIR")
     r.add_argument("--quiet", action="store_true", help="no progress bar on stderr")
     r.set_defaults(func=_cmd_reproduce)
 
+
+def _add_simulate(sub) -> None:
+    """Add ``rovctl simulate`` to the subcommands."""
     s = sub.add_parser("simulate", help="simulate one design on the thesis case")
     s.add_argument("design", type=_design_name, choices=DESIGN_NAMES)
     s.add_argument("--format", choices=("csv", "json"), default="csv")
@@ -484,6 +504,9 @@ def build_parser() -> argparse.ArgumentParser:
     )
     s.set_defaults(func=_cmd_simulate)
 
+
+def _add_sweep(sub) -> None:
+    """Add ``rovctl sweep`` to the subcommands."""
     w = sub.add_parser("sweep", help="batch sweep of one design over initial states/parameters")
     w.add_argument("design", type=_design_name, choices=DESIGN_NAMES)
     w.add_argument(
@@ -507,6 +530,9 @@ def build_parser() -> argparse.ArgumentParser:
     w.add_argument("--quiet", action="store_true", help="no progress bar on stderr")
     w.set_defaults(func=_cmd_sweep)
 
+
+def _add_bounds(sub) -> None:
+    """Add ``rovctl bounds`` to the subcommands."""
     b = sub.add_parser("bounds", help="every settling-time bound of one run beside its measure")
     b.add_argument("design", type=_design_name, choices=DESIGN_NAMES)
     b.add_argument("--x0", help="initial theta,q (default 5,-2)")
@@ -523,11 +549,18 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("--format", choices=("text", "json"), default="text")
     b.set_defaults(func=_cmd_bounds)
 
+
+def _add_designs(sub) -> None:
+    """Add ``rovctl designs`` to the subcommands."""
     g = sub.add_parser(
         "designs", help="every controller design: surface, reaching law, theorem, claims"
     )
     g.add_argument("--format", choices=("text", "json"), default="text")
     g.set_defaults(func=_cmd_designs)
+
+
+def _add_audit(sub) -> None:
+    """Add ``rovctl audit`` to the subcommands."""
     a = sub.add_parser("audit", help="bounds vs measured settling over N random runs")
     a.add_argument("design", type=_design_name, choices=AUDIT_DESIGNS)
     a.add_argument("--runs", type=int, required=True, help="number of runs N (>= 1)")
@@ -557,6 +590,9 @@ def build_parser() -> argparse.ArgumentParser:
     a.add_argument("--quiet", action="store_true", help="no progress bar on stderr")
     a.set_defaults(func=_cmd_audit)
 
+
+def _add_tune(sub) -> None:
+    """Add ``rovctl tune`` to the subcommands."""
     t = sub.add_parser("tune", help="robust tuning: gains minimising a criterion over scenarios")
     t.add_argument("design", type=_design_name, choices=DESIGN_NAMES)
     t.add_argument(
@@ -614,6 +650,24 @@ def build_parser() -> argparse.ArgumentParser:
     t.add_argument("--plots", metavar="DIR", help="write the convergence plot PNG into DIR")
     t.add_argument("--quiet", action="store_true", help="no progress bar on stderr")
     t.set_defaults(func=_cmd_tune)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """Return the ``rovctl`` argument parser."""
+    p = _Parser(prog="rovctl", description="Finite-time sliding-mode control toolkit.")
+    p.add_argument(
+        "--debug",
+        action="store_true",
+        help="on an error, print the traceback too (also with ROVCTL_DEBUG=1)",
+    )
+    sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    _add_reproduce(sub)
+    _add_simulate(sub)
+    _add_sweep(sub)
+    _add_bounds(sub)
+    _add_designs(sub)
+    _add_audit(sub)
+    _add_tune(sub)
     return p
 
 

@@ -58,7 +58,7 @@ MODULES = {
     "settings": ("engine.settings",),
     "signals": ("blocks.signals",),
     "simulation": ("engine.simulation",),
-    "solvers": ("engine.solvers",),
+    "solvers": ("engine.solvers", "engine.grid"),
     "sweep": ("engine.sweeps",),
     "thesis": ("studies.thesis", "blocks.cases"),
     "tuning": ("studies.tuning.search", "studies.tuning.evaluator"),

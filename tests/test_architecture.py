@@ -8,6 +8,7 @@ fails on the first import that points up.
 
 import ast
 import pathlib
+import re
 
 import pytest
 
@@ -137,3 +138,10 @@ def test_subpackages_reexport_their_own_names(sub):
         if origin is not None and origin.startswith("rovctl."):
             # the name is defined inside the subpackage, not borrowed from another room
             assert origin.startswith(f"rovctl.{sub}"), (sub, name, origin)
+
+
+def test_every_module_has_an_overview_in_the_docs():
+    text = (ROOT.parent / "docs" / "modules.rst").read_text()
+    documented = set(re.findall(r"^\.\. automodule:: ([\w.]+)", text, re.M))
+    missing = [name for name, _ in _modules() if name != "rovctl" and name not in documented]
+    assert not missing, f"docs/modules.rst has no overview of {missing}"

@@ -59,7 +59,7 @@ def test_every_parameter_documented(fun):
     ids=lambda f: f.__name__,
 )
 def test_cites_thesis_equations(fun):
-    assert re.search(r"eqs?\. \d\.\d+|Theorem \d", fun.__doc__), fun.__name__
+    assert re.search(r"(eqs?\.|equations?) \d\.\d+|Theorem \d", fun.__doc__), fun.__name__
 
 
 def test_undocumented_parameter_is_caught():

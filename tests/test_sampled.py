@@ -106,7 +106,7 @@ def test_sampled_loop_state_names_defaults_and_params(quiet):
         "controller_z2",
         "controller_h_hat",
     ]
-    assert list(loop.x0_default) == [5.0, -2.0, 0.0, 0.0, 1.0]
+    assert list(rovctl.default_initial_state(loop)) == [5.0, -2.0, 0.0, 0.0, 1.0]
     r = rovctl.simulate(loop, 0.5, x0={"plant_theta": 1.0}, params={"r": 0.0})
     h = r.outputs[list(r.output_labels).index("h_hat")]
     assert np.all(h == 1.0)  # r = 0 freezes the adaptive gain
@@ -163,8 +163,11 @@ def test_simulate_a_sampled_loop_with_rovctl_parameter_keys(quiet):
     np.testing.assert_array_equal(rovctl.simulate(loop, 1.0).outputs, base.outputs)
     with pytest.raises(ValueError, match="bogus"):
         rovctl.simulate(loop, 1.0, params={"bogus": 1.0})
-    with pytest.raises(ValueError, match=r"plant\.zz"):
+    # the same rule and message as for a continuous loop (one resolver, the loop plan's)
+    with pytest.raises(ValueError, match=r"block 'plant' has no parameter 'zz'"):
         rovctl.simulate(loop, 1.0, params={"plant.zz": 1.0})
+    with pytest.raises(ValueError, match=r"block 'plant' has no parameter 'zz'"):
+        rovctl.simulate(thesis_loop("ntsmc1"), 0.01, params={"plant.zz": 1.0})
 
 
 def test_sampled_loop_parameters_validated_once_and_not_with_validate_false(quiet):

@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 from scipy.integrate import RK45, OdeSolver, solve_ivp
 
+from rovctl.engine.grid import fixed_grid
 from rovctl.engine.solvers import (
     ODE1,
     ODE2,
@@ -16,7 +17,6 @@ from rovctl.engine.solvers import (
     ODE5,
     SOLVERS,
     FixedStepSolver,
-    fixed_grid,
     get_solver,
 )
 
@@ -293,7 +293,7 @@ def test_step_larger_than_horizon_names_range():
 
 @pytest.mark.parametrize(("t0", "t1", "h"), [(0.0, 1.0, 0.25), (0.0, 1.0, 0.3), (2.0, -1.0, 0.7)])
 def test_lazy_grid_equals_the_array(t0, t1, h):
-    from rovctl.engine.solvers import FixedGrid
+    from rovctl.engine.grid import FixedGrid
 
     g = FixedGrid(t0, t1, h)
     arr = fixed_grid(t0, t1, h)

@@ -56,7 +56,7 @@ def _pair(t, x, name: str):
 
 
 def iae(t, e):
-    """Integral of the absolute error, eq. 5.3: ``trapz(|e|, t)``.
+    """Integral of the absolute error, equation 5.3: ``trapz(|e|, t)``.
 
     Parameters
     ----------
@@ -89,7 +89,7 @@ def iae(t, e):
 
 
 def itae(t, e):
-    """Integral of time times absolute error, eq. 5.4: ``trapz(t |e|, t)``.
+    """Integral of time times absolute error, equation 5.4: ``trapz(t |e|, t)``.
 
     Parameters
     ----------
@@ -153,7 +153,7 @@ def ise(t, e):
 
 
 def isv(t, u):
-    """Integral of the squared control input, eq. 5.5: ``trapz(u^2, t)``.
+    """Integral of the squared control input, equation 5.5: ``trapz(u^2, t)``.
 
     Parameters
     ----------

@@ -175,6 +175,40 @@ class Block(ParameterHook):
                 merged.update({k: v for k, v in params.items() if k in self.params})
             self.validator(merged)
 
+    def validate_batch(self, overrides: Mapping[str, object]) -> None:
+        """Validate overrides whose values may be arrays of per-run values; warn once each.
+
+        The validators check ranges (intervals, signs, nonzero), so each array is checked
+        at its minimum, its maximum and its value of smallest magnitude, with the other
+        parameters at their first value.
+
+        Parameters
+        ----------
+        overrides : mapping
+            Parameter name -> number or 1-D array of per-run values.
+        """
+        arrays = {k: v for k, v in overrides.items() if isinstance(v, np.ndarray)}
+        if not arrays:
+            self.validate(overrides)
+            return
+        first = {
+            k: (float(v[0]) if isinstance(v, np.ndarray) else v) for k, v in overrides.items()
+        }
+        cases = [first]
+        for k, v in arrays.items():
+            for j in {int(np.argmin(v)), int(np.argmax(v)), int(np.argmin(np.abs(v)))}:
+                cases.append({**first, k: float(v[j])})
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            for c in cases:
+                self.validate(c)
+        seen = set()
+        for w in caught:
+            key = (w.category, str(w.message))
+            if key not in seen:
+                seen.add(key)
+                warnings.warn(str(w.message), w.category, stacklevel=5)
+
     def parameters_bound(self, params, current) -> None:
         """Validate the parameters python-control gives a simulation (what changed).
 

@@ -58,7 +58,7 @@ DESIGNS = ("NTSMC1", "NTSMC2", "ANTSMC1", "ANTSMC2")
 """The four designs in Table 5.1's column order."""
 
 THESIS_X0 = (5.0, -2.0)
-"""Initial pitch angle (rad) and rate (rad/s) of eq. 5.2."""
+"""Initial pitch angle (rad) and rate (rad/s) of equation 5.2."""
 
 THESIS_T_FINAL = 20.0
 """Horizon, s: not stated in the thesis; 20 s reproduces Table 5.1."""
@@ -68,7 +68,7 @@ THESIS_DT = 1e-3
 
 
 def thesis_loop(design: str, **controller_kwargs) -> ct.InterconnectedSystem:
-    """Build the thesis's closed loop for one design (eqs. 5.1-5.2).
+    """Build the thesis's closed loop for one design (equations 5.1-5.2).
 
     Plant a1 = 0.6, a2 = 3, b = 2 starting at ``THESIS_X0``; reference
     ``sin 2t + cos 3t``; disturbance ``0.1 cos x1 + 0.1 sin x2``; the controller with
@@ -92,7 +92,7 @@ def thesis_loop(design: str, **controller_kwargs) -> ct.InterconnectedSystem:
 
 
 def case_loop(ctrl: ct.NonlinearIOSystem) -> ct.InterconnectedSystem:
-    """Build the thesis's case (eqs. 5.1-5.2) around any controller block.
+    """Build the thesis's case (equations 5.1-5.2) around any controller block.
 
     Plant a1 = 0.6, a2 = 3, b = 2 starting at ``THESIS_X0``; reference
     ``sin 2t + cos 3t``; disturbance ``0.1 cos x1 + 0.1 sin x2``.
@@ -117,7 +117,7 @@ def case_loop(ctrl: ct.NonlinearIOSystem) -> ct.InterconnectedSystem:
 
 
 def design_loop(design: str, **overrides) -> ct.InterconnectedSystem:
-    """Build the thesis's case (eqs. 5.1-5.2) around any controller design, by name.
+    """Build the thesis's case (equations 5.1-5.2) around any controller design, by name.
 
     The loop every command that takes a design by name runs (``rovctl simulate``,
     ``sweep``, ``bounds``, ``audit``, ``tune``): :func:`case_loop` around the block of
@@ -207,7 +207,7 @@ OF_OBSERVERS = ("thesis_observer", "super_twisting")
 """The observers of :func:`reproduce_output_feedback`."""
 
 MODEL = (0.6, 3.0, 2.0)
-"""The plant coefficients a1 (1/s), a2 (rad/s^2), b of eqs. 5.1 and 5.6."""
+"""The plant coefficients a1 (1/s), a2 (rad/s^2), b of equations 5.1 and 5.6."""
 
 
 # --- section 5.3 -----------------------------------------------------------------------------
@@ -361,7 +361,7 @@ def observer_case_loop(
 
 
 def output_feedback_observer(kind: str, *, name: str = "observer") -> Block:
-    r"""Create an observer for the thesis's controller case (eqs. 5.1, 5.2).
+    r"""Create an observer for the thesis's controller case (equations 5.1, 5.2).
 
     Parameters
     ----------
@@ -404,7 +404,7 @@ def output_feedback_observer(kind: str, *, name: str = "observer") -> Block:
 
 
 def thesis_output_feedback_loop(design: str, observer: str | ct.NonlinearIOSystem):
-    r"""Build the thesis's controller case (eqs. 5.1, 5.2) closed through an observer.
+    r"""Build the thesis's controller case (equations 5.1, 5.2) closed through an observer.
 
     As :func:`rovctl.blocks.thesis_loop` (plant from (5, -2), reference
     ``sin 2t + cos 3t``, disturbance ``0.1 cos x1 + 0.1 sin x2``, eq. 5.1's gains), but

@@ -1,4 +1,4 @@
-r"""State observers for the n-DOF chain of double integrators (eq. 4.4).
+r"""State observers for the n-DOF chain of double integrators (equation 4.4).
 
 Two observers estimate the velocities :math:`v` of :math:`\dot x = v,\ \dot v = f(x, v)
 + g(x) u + d` from the measured positions :math:`x` and the known input :math:`u`:
@@ -46,7 +46,7 @@ def euclidean_norm(values: Sequence) -> object:
 
 
 def thesis_gain_h(vhat_norm, gamma, kappa, theta1, theta2, eta2, eta3, eta4, alpha, beta, n):
-    r"""Return the switching gain :math:`h(x, \hat v)` of eq. 4.9, with :math:`\|\hat v\|`.
+    r"""Return the switching gain :math:`h(x, \hat v)` of equation 4.9, with :math:`\|\hat v\|`.
 
     .. math::
 
@@ -63,7 +63,7 @@ def thesis_gain_h(vhat_norm, gamma, kappa, theta1, theta2, eta2, eta3, eta4, alp
 
 
 def thesis_xhat_rate(vhat_i, e_i, h, eta1, eta2, eta3, alpha, beta, m):
-    r"""Return :math:`\dot{\hat x}_i` of eq. 4.6 (first line), with ``e_i = xhat_i - x_i``.
+    r"""Return :math:`\dot{\hat x}_i` of equation 4.6 (first line), with ``e_i = xhat_i - x_i``.
 
     .. math::
 
@@ -82,7 +82,7 @@ def thesis_xhat_rate(vhat_i, e_i, h, eta1, eta2, eta3, alpha, beta, m):
 
 
 def thesis_vhat_rate(vhat_i, e_i, f_i, g_i, u_i, eta4, eta5):
-    r"""Return :math:`\dot{\hat v}_i` of eq. 4.6 (second line), with ``e_i = xhat_i - x_i``.
+    r"""Return :math:`\dot{\hat v}_i` of equation 4.6 (second line), with ``e_i = xhat_i - x_i``.
 
     .. math::
 
@@ -317,7 +317,7 @@ def thesis_observer(
     outputs: Sequence[str] | None = None,
     states: Sequence[str] | None = None,
 ) -> Block:
-    r"""Create the thesis's finite-time observer (eqs. 4.6-4.9) for an n-DOF chain.
+    r"""Create the thesis's finite-time observer (equations 4.6-4.9) for an n-DOF chain.
 
     For the chain :math:`\dot x = v,\ \dot v = f(x, v) + g(x) u + d` (4.4), with
     :math:`\tilde e_x = \hat x - x`:

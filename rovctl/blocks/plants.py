@@ -1,4 +1,4 @@
-"""Plant models: the ROV pitch model (eq. 3.3) and the n-DOF double-integrator chain (4.4)."""
+"""Plant models: the ROV pitch model (equation 3.3) and the n-DOF double-integrator chain (4.4)."""
 
 from __future__ import annotations
 
@@ -17,7 +17,7 @@ ModelG = Callable[..., Sequence]
 
 
 def pitch_acceleration(theta, q, u, d, a1, a2, b, m):
-    """Right-hand side of the pitch-rate equation (eq. 3.3, third line).
+    """Right-hand side of the pitch-rate equation (equation 3.3, third line).
 
     ``qdot = a1 q + a2 sin(theta) + b u + d``; written once and used by the plant block,
     the batch engine and the tests' hand checks. ``m`` is the backend of
@@ -43,7 +43,7 @@ def rov_pitch_plant(
     states: Sequence[str] | None = None,
     x0: Sequence[float] = (0.0, 0.0),
 ) -> Block:
-    r"""Create the 1-DOF ROV pitch model (eq. 3.3, repeated as 5.6) as an I/O system.
+    r"""Create the 1-DOF ROV pitch model (equation 3.3, repeated as 5.6) as an I/O system.
 
     .. math::
 
@@ -172,7 +172,7 @@ def check_chain_model(f, g, n: int, *, f_name: str = "f", g_name: str = "g") -> 
 
 
 def chain_acceleration(x, v, u, d, f, g, m) -> list:
-    """Right-hand side of the velocity equations of the chain (eq. 4.4, second line).
+    """Right-hand side of the velocity equations of the chain (equation 4.4, second line).
 
     ``vdot_i = f_i(x, v) + g_i(x) u_i + d_i`` for ``i = 0 .. n-1``; ``x``, ``v``, ``u``,
     ``d`` are lists of ``n`` signals and ``m`` the backend of :mod:`rovctl.core.backend`. Written
@@ -184,7 +184,7 @@ def chain_acceleration(x, v, u, d, f, g, m) -> list:
 
 
 def rov_pitch_model(a1: float = 0.6, a2: float = 3.0, b: float = 2.0) -> tuple[ModelF, ModelG]:
-    r"""Return ``(f, g)`` of the ROV pitch model (eq. 3.3) as the n = 1 chain (4.4).
+    r"""Return ``(f, g)`` of the ROV pitch model (equation 3.3) as the n = 1 chain (4.4).
 
     :math:`f(x, v) = a_1 v + a_2 \sin x`, :math:`g(x) = b`: with these,
     :func:`double_integrator_chain` is the plant of :func:`rov_pitch_plant`, and
@@ -243,7 +243,7 @@ def double_integrator_chain(
     outputs: Sequence[str] | None = None,
     states: Sequence[str] | None = None,
 ) -> Block:
-    r"""Create the n-DOF chain of double integrators (eq. 4.4) as an I/O system.
+    r"""Create the n-DOF chain of double integrators (equation 4.4) as an I/O system.
 
     .. math::
 

@@ -1,4 +1,4 @@
-"""Exogenous signal blocks: reference trajectories and disturbances (eqs. 5.2, 5.3 case)."""
+"""Exogenous signal blocks: reference trajectories and disturbances (equations 5.2, 5.3 case)."""
 
 from __future__ import annotations
 
@@ -103,7 +103,7 @@ def reference(
 
 
 def thesis_reference(*, name: str = "reference", outputs: Sequence[str] | None = None) -> Block:
-    r"""Create the thesis's reference :math:`x_{1d} = \sin 2t + \cos 3t` (eq. 5.2).
+    r"""Create the thesis's reference :math:`x_{1d} = \sin 2t + \cos 3t` (equation 5.2).
 
     Analytic derivatives: :math:`x_{2d} = 2\cos 2t - 3\sin 3t`,
     :math:`\dot x_{2d} = -4\sin 2t - 9\cos 3t`.

@@ -99,7 +99,7 @@ def _memo(table: dict, fn, x):
 
 
 def sgn(x):
-    """Return the sign function of Definition 3.1 (eq. 3.1), with ``sgn(0) = 0``.
+    """Return the sign function of Definition 3.1 (equation 3.1), with ``sgn(0) = 0``.
 
     Parameters
     ----------

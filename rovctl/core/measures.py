@@ -94,7 +94,7 @@ def settle_from_last_outside(times, last):
 
     Parameters
     ----------
-    times : array_like or rovctl.engine.solvers.FixedGrid
+    times : array_like or rovctl.engine.grid.FixedGrid
         Grid times: an array, or a lazy grid (for a record too long to hold).
     last : int or numpy.ndarray of int
         Index of the last sample outside the band, per run; -1 if none.

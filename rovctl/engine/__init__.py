@@ -19,10 +19,11 @@ The loop plan (:mod:`rovctl.engine.plan`, :mod:`rovctl.engine.feedthrough`)
 
 from .batch import BatchResult, simulate_batch
 from .feedthrough import declare_feedthrough
+from .grid import fixed_grid
 from .plan import loop_plan
 from .sampled import discretize, sampled_loop
 from .simulation import default_initial_state, simulate
-from .solvers import ODE1, ODE2, ODE3, ODE4, ODE5, fixed_grid
+from .solvers import ODE1, ODE2, ODE3, ODE4, ODE5
 from .sweeps import SweepResult, sweep
 
 __all__ = [

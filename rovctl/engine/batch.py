@@ -34,11 +34,12 @@ import numpy as np
 from ..core import validation as V
 from ..core.progress import progress_bar
 from ..core.records import RunTable
+from .grid import FixedGrid
 from .inputs import ExternalInputs
 from .plan import LoopPlan, loop_plan
 from .recorder import Recorder
 from .settings import check_horizon, check_memory, check_sample_time, fixed_step_tableau
-from .solvers import FixedGrid, rk_step
+from .solvers import rk_step
 
 __all__ = ["AUTO", "BatchResult", "Settings", "run_batch", "simulate_batch", "warn_nonfinite"]
 

@@ -13,20 +13,50 @@ from __future__ import annotations
 import operator
 import warnings
 from collections.abc import Callable
+from enum import Enum
+from typing import NamedTuple
 
 import numpy as np
 
 from ..core import validation as V
 from ..core.backend import SCALAR
 from ..core.validation import FeedthroughError, PerRunFallbackWarning
+from .discrete import Discretized
 
 __all__ = [
+    "EXT",
+    "OUT",
     "BatchContext",
+    "Source",
+    "SourceKind",
     "array_kernels",
     "combination",
     "evaluator",
     "scalar_kernels",
 ]
+
+
+class SourceKind(str, Enum):
+    """What a :class:`Source` term reads (a :class:`str`, its value)."""
+
+    OUTPUT = "y"
+    """A subsystem output, by its index in the loop's stacked outputs."""
+    EXTERNAL = "e"
+    """An external input of the loop, by its index."""
+
+
+class Source(NamedTuple):
+    """A term of a linear combination: ``coefficient * signal[index]``."""
+
+    coef: float
+    """The coefficient."""
+    kind: SourceKind
+    """Which signals `index` counts in."""
+    index: int
+    """Index of the signal."""
+
+
+OUT, EXT = SourceKind.OUTPUT, SourceKind.EXTERNAL
 
 
 class BatchContext:
@@ -40,14 +70,14 @@ def combination(terms) -> Callable:
     """Return ``g(Y, E)`` evaluating a linear combination of outputs and inputs."""
     if len(terms) == 1 and terms[0][0] == 1.0:
         _, kind, j = terms[0]
-        return (lambda Y, E: Y[j]) if kind == "y" else (lambda Y, E: E[j])
+        return (lambda Y, E: Y[j]) if kind is OUT else (lambda Y, E: E[j])
     if not terms:
         return lambda Y, E: 0.0
 
     def combo(Y, E):
         v = 0.0
         for c, kind, j in terms:
-            v = v + c * (Y[j] if kind == "y" else E[j])
+            v = v + c * (Y[j] if kind is OUT else E[j])
         return v
 
     return combo
@@ -56,7 +86,7 @@ def combination(terms) -> Callable:
 def _gatherer(part) -> Callable:
     """Return ``g(Y, E) -> the subsystem's inputs`` (a sequence, one entry per input)."""
     srcs = part.inputs
-    if all(len(s) == 1 and s[0][0] == 1.0 and s[0][1] == "y" for s in srcs):
+    if all(len(s) == 1 and s[0][0] == 1.0 and s[0][1] is OUT for s in srcs):
         idx = [s[0][2] for s in srcs]
         if not idx:
             return lambda Y, E: ()
@@ -299,9 +329,8 @@ def array_kernels(part, p: dict, X0: np.ndarray, ctx: BatchContext, where: str, 
     sub = part.system
     if part.block:
         return sub.kernel_output, sub.kernel_dynamics, sub.kernel_step
-    sampling = getattr(sub, "rovctl_sampling", None)
-    if sampling is not None:  # a block of a sampled loop (rovctl.discretize)
-        return sampling.array_kernels(p, X0, ctx, where, keys)
+    if isinstance(sub, Discretized):  # a block of a sampled loop (rovctl.discretize)
+        return sub.sampling.array_kernels(p, X0, ctx, where, keys)
     upd, outf = sub.updfcn, sub.outfcn
     nx, nu, ny = sub.nstates, sub.ninputs, sub.noutputs
     name = sub.name

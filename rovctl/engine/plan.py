@@ -43,14 +43,28 @@ import numpy as np
 from ..blocks.block import Block
 from ..core import validation as V
 from ..core.backend import SCALAR, MemoArray
-from .evaluation import BatchContext, array_kernels, combination, evaluator, scalar_kernels
+from .discrete import Discretized
+from .evaluation import (
+    EXT,
+    OUT,
+    BatchContext,
+    Source,
+    array_kernels,
+    combination,
+    evaluator,
+    scalar_kernels,
+)
 from .feedthrough import declarations_version, declared_feedthrough, probe_feedthrough
+from .states import parse_initial_states, stack_states
 
-__all__ = ["Evaluation", "FeedthroughSource", "LoopPlan", "Part", "Resolved", "loop_plan"]
-
-Source = tuple[float, str, int]
-"""A term of a linear combination: ``(coefficient, 'y' | 'e', index)``: subsystem output
-``index`` of the loop's stacked outputs, or external input ``index``."""
+__all__ = [
+    "Evaluation",
+    "FeedthroughSource",
+    "LoopPlan",
+    "Part",
+    "Resolved",
+    "loop_plan",
+]
 
 
 # --- the plan ----------------------------------------------------------------------------
@@ -242,8 +256,8 @@ class LoopPlan:
         self.ne = len(self.input_labels)
 
         def sub_input(gi):
-            src = [(float(c), "y", int(j)) for j, c in enumerate(cmap[gi]) if c != 0]
-            src += [(float(c), "e", int(j)) for j, c in enumerate(imap[gi]) if c != 0]
+            src = [Source(float(c), OUT, int(j)) for j, c in enumerate(cmap[gi]) if c != 0]
+            src += [Source(float(c), EXT, int(j)) for j, c in enumerate(imap[gi]) if c != 0]
             return src
 
         self.parts: list[Part] = []
@@ -270,7 +284,7 @@ class LoopPlan:
             for j in np.flatnonzero(omap[r]):
                 c = float(omap[r, j])
                 if j < self.ny:
-                    terms.append((c, "y", int(j)))
+                    terms.append(Source(c, OUT, int(j)))
                 else:
                     terms += [
                         (c * cc, kind, idx) for cc, kind, idx in self._sub_input(j - self.ny)
@@ -356,7 +370,7 @@ class LoopPlan:
             for k, y in enumerate(part.system.output_labels):
                 for name in part.depends.get(y, labels):
                     src = part.inputs[labels.index(name)]
-                    needs[part.ys[0] + k] |= {j for _, kind, j in src if kind == "y"}
+                    needs[part.ys[0] + k] |= {j for _, kind, j in src if kind is OUT}
         known = [False] * ny
         raw = []
         while not all(known):
@@ -389,7 +403,7 @@ class LoopPlan:
         tail = []
         for pos, (i, ready, before) in enumerate(raw):
             part = parts[i]
-            ysrc = {j for src in part.inputs for _, kind, j in src if kind == "y"}
+            ysrc = {j for src in part.inputs for _, kind, j in src if kind is OUT}
             final = last_pos[i] == pos and all(before[j] for j in ysrc)
             if part.block:
                 combined = final and part.system.kernel_step is not None
@@ -406,16 +420,11 @@ class LoopPlan:
         return order + tail, []
 
     def _default_x0(self) -> np.ndarray:
-        own = getattr(self.system, "x0_default", None)  # a sampled loop's (discretize)
-        if own is not None and np.shape(own) == (self.nstates,):
-            return np.array(own, dtype=float)
         x0 = np.zeros(self.nstates)
         for part in self.parts:
             a, b = part.xs
-            if part.block:
+            if part.block or isinstance(part.system, Discretized):
                 x0[a:b] = part.system.initial_state
-            elif np.shape(getattr(part.system, "x0_default", None)) == (b - a,):
-                x0[a:b] = part.system.x0_default
         return x0
 
     @property
@@ -463,7 +472,7 @@ class LoopPlan:
                 part = self.parts[self.names.index(bname)]
                 outs = list(part.system.output_labels)
                 if sname in outs:
-                    return [(1.0, "y", part.ys[0] + outs.index(sname))]
+                    return [Source(1.0, OUT, part.ys[0] + outs.index(sname))]
                 ins = list(part.system.input_labels)
                 if sname in ins:
                     return part.inputs[ins.index(sname)]
@@ -603,9 +612,8 @@ class LoopPlan:
             ]
         if validate:
             for part in self.parts:
-                sampling = getattr(part.system, "rovctl_sampling", None)
-                if sampling is not None:  # a discretized system: its own blocks' validators
-                    sampling.resolve(blk_params[part.index])
+                if isinstance(part.system, Discretized):  # its own blocks' validators
+                    part.system.sampling.resolve(blk_params[part.index])
                     continue
                 if not (part.block and part.system.validator is not None):
                     continue
@@ -615,7 +623,7 @@ class LoopPlan:
                     if k in loop_params and k not in over and not V.same_param(loop_params[k], v):
                         over[k] = loop_params[k]
                 if over:
-                    _validate_block(part.system, over)
+                    part.system.validate_batch(over)
         return Resolved(blk_params, lengths, per_run)
 
     def _value(self, name: str, key: str, value, owners: list[int], batch: bool, lengths):
@@ -657,93 +665,28 @@ class LoopPlan:
 
     # -- initial states -------------------------------------------------------------
 
-    def initial_states(self, x0, *, batch: bool = False) -> tuple[np.ndarray, dict[str, int]]:
-        """Parse an initial-state argument.
+    def initial_states(self, x0, *, batch: bool = False) -> tuple:
+        """Parse an initial-state argument (:func:`rovctl.engine.states.parse_initial_states`).
 
         Parameters
         ----------
         x0 : None, array_like or dict
-            None: every state at its default (a block's own, else 0). An array of shape
-            ``(nstates,)`` (or, in batch runs, ``(n_runs, nstates)``). A dict
-            ``{state label: value}`` (in batch runs a value may be an array of shape
-            ``(n_runs,)``); other states keep their defaults.
+            As :func:`~rovctl.engine.states.parse_initial_states` takes it.
         batch : bool, default False
             Allow per-run values.
 
         Returns
         -------
         tuple
-            ``(X0, lengths)``: ``X0`` of shape ``(nstates,)``, or with per-run values a
-            dict-or-array description resolved by :meth:`stack_states`; ``lengths``
-            maps argument names to their run counts.
-
-        Raises
-        ------
-        TypeError, ValueError
-            For unknown labels, values that are not numbers, empty or misshapen arrays.
+            ``(X0, lengths)``: an array of shape ``(nstates,)`` or a
+            :class:`~rovctl.engine.states.PerRunStates`, and the run count of each
+            argument with per-run values.
         """
-        labels = self.state_labels
-        lengths: dict[str, int] = {}
-        if x0 is None:
-            return self.x0_default.copy(), lengths
-        if isinstance(x0, Mapping):
-            parsed = {}
-            for key, value in x0.items():
-                if key not in labels:
-                    raise ValueError(f"x0: unknown state {key!r}; states are {labels}")
-                name = f"x0[{key!r}]"
-                if V.is_number(value):
-                    parsed[key] = V.finite(name, value)
-                    continue
-                arr = V.number_array(name, value)
-                if arr.ndim == 0:
-                    parsed[key] = float(arr)
-                elif arr.ndim != 1:
-                    raise ValueError(
-                        f"{name} must be a number or shape (n_runs,), got {arr.shape}"
-                    )
-                elif not batch:
-                    if arr.size != 1:
-                        raise ValueError(
-                            f"{name} has {arr.size} values; a single run starts from one "
-                            "state (rovctl.simulate_batch runs one per value)"
-                        )
-                    parsed[key] = float(arr[0])
-                else:
-                    parsed[key] = arr
-                    lengths[name] = arr.size
-            return ("dict", parsed), lengths
-        ns = self.nstates
-        if ns == 0 and np.size(x0) == 0:
-            return np.zeros(0), lengths  # a system without states
-        arr = V.number_array("x0", x0)
-        if arr.ndim == 1 and arr.size == ns:
-            return arr.copy(), lengths
-        if batch and arr.ndim == 2 and arr.shape[1] == ns:
-            if arr.shape[0] > 1:
-                lengths["x0"] = arr.shape[0]
-            return ("rows", arr), lengths
-        if batch:
-            raise ValueError(
-                f"x0 must have shape (n_runs, {ns}) (states {labels}) or ({ns},), got shape "
-                f"{arr.shape}"
-            )
-        raise ValueError(f"x0 must have {ns} entries (states {labels}), got {arr.size}")
+        return parse_initial_states(self.state_labels, self.x0_default, x0, batch=batch)
 
     def stack_states(self, parsed, n: int) -> np.ndarray:
         """Return the initial states of ``n`` runs, shape ``(nstates, n)``."""
-        X0 = np.empty((self.nstates, n))
-        if isinstance(parsed, np.ndarray):
-            X0[...] = parsed[:, None]
-            return X0
-        X0[...] = self.x0_default[:, None]
-        kind, data = parsed
-        if kind == "rows":
-            X0[...] = data.T
-        else:
-            for key, v in data.items():
-                X0[self.state_labels.index(key)] = v
-        return X0
+        return stack_states(parsed, self.state_labels, self.x0_default, n)
 
     def single_state(self, parsed) -> np.ndarray:
         """Return the initial state of one run, shape ``(nstates,)``."""
@@ -831,31 +774,3 @@ def _deprecated_param(old: str, new: str) -> None:
         DeprecationWarning,
         stacklevel=V.user_stacklevel(),
     )
-
-
-def _validate_block(block: Block, overrides: dict) -> None:
-    """Run a block's validator on overrides, an array at its extremes; warn once each.
-
-    The validators check ranges (intervals, signs, nonzero), so each array is checked at
-    its minimum, its maximum and its value of smallest magnitude, with the other
-    parameters at their first value.
-    """
-    arrays = {k: v for k, v in overrides.items() if isinstance(v, np.ndarray)}
-    if not arrays:
-        block.validate(overrides)
-        return
-    first = {k: (float(v[0]) if isinstance(v, np.ndarray) else v) for k, v in overrides.items()}
-    cases = [first]
-    for k, v in arrays.items():
-        for j in {int(np.argmin(v)), int(np.argmax(v)), int(np.argmin(np.abs(v)))}:
-            cases.append({**first, k: float(v[j])})
-    with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always")
-        for c in cases:
-            block.validate(c)
-    seen = set()
-    for w in caught:
-        key = (w.category, str(w.message))
-        if key not in seen:
-            seen.add(key)
-            warnings.warn(str(w.message), w.category, stacklevel=5)

@@ -3,7 +3,7 @@
 :class:`Recorder` accumulates the performance criteria of :mod:`rovctl.analysis.metrics` (eqs.
 5.3-5.5, ISE, the chattering index, final values, settling times) sample by sample, with
 the same rules (:func:`rovctl.core.measures.trapezoid_weight`, ...), and optionally keeps time
-series. It reads the grid point by point (:class:`rovctl.engine.solvers.FixedGrid`), so a
+series. It reads the grid point by point (:class:`rovctl.engine.grid.FixedGrid`), so a
 metrics-only batch needs memory independent of its horizon.
 """
 
@@ -21,7 +21,7 @@ from ..core.measures import (
     variation,
 )
 from ..core.records import MetricTable
-from .solvers import FixedGrid
+from .grid import FixedGrid
 
 __all__ = ["Recorder"]
 
@@ -33,7 +33,7 @@ class Recorder:
     ----------
     plan : rovctl.engine.plan.LoopPlan
         The loop's plan (for the signal getters).
-    grid : rovctl.engine.solvers.FixedGrid
+    grid : rovctl.engine.grid.FixedGrid
         The time grid.
     n : int
         Number of runs.

@@ -35,6 +35,7 @@ from ..blocks.loops import assemble_by_name
 from ..blocks.plants import rov_pitch_plant
 from ..blocks.signals import thesis_reference
 from ..core import validation as V
+from .discrete import Discretized
 from .evaluation import combination
 from .plan import loop_plan
 from .settings import fixed_step_tableau
@@ -63,7 +64,7 @@ def discretize(
     states: Sequence[str] | None = None,
     inputs: Sequence[str] | None = None,
     outputs: Sequence[str] | None = None,
-) -> ct.NonlinearIOSystem:
+) -> Discretized:
     r"""Return the sampled-data version of a continuous system, with ``dt = Ts``.
 
     The update holds the inputs over the sample and takes ``substeps`` steps of
@@ -97,11 +98,12 @@ def discretize(
 
     Returns
     -------
-    control.NonlinearIOSystem
-        Discrete time, ``dt = Ts``, with the system's inputs, outputs and parameters
-        (overridable through ``input_output_response(..., params=...)``); its attribute
-        ``x0_default`` is the system's default initial state (a rovctl block's ``x0``),
-        which :func:`rovctl.simulate` starts from.
+    rovctl.engine.discrete.Discretized
+        A :class:`control.NonlinearIOSystem` in discrete time, ``dt = Ts``, with the
+        system's inputs, outputs and parameters (overridable through
+        ``input_output_response(..., params=...)``); its ``initial_state`` is the
+        system's default initial state (a rovctl block's ``x0``), which
+        :func:`rovctl.simulate` starts from.
 
     Raises
     ------
@@ -150,9 +152,11 @@ def discretize(
     def output(t, x, u, params):
         return system.output(t, x, u, params)
 
-    out = ct.nlsys(
+    return Discretized(
         update,
         output,
+        initial_state=default_initial_state(system),
+        sampling=sampling,
         inputs=list(system.input_labels) if inputs is None else list(inputs),
         outputs=list(system.output_labels) if outputs is None else list(outputs),
         states=list(system.state_labels) if states is None else list(states),
@@ -160,9 +164,6 @@ def discretize(
         dt=Ts,
         name=system.name if name is None else name,
     )
-    out.x0_default = _default_x0(system)
-    out.rovctl_sampling = sampling  # how the batch engine advances it (the same steps)
-    return out
 
 
 class Sampling:
@@ -316,11 +317,6 @@ class Sampling:
         return output, dynamics, None
 
 
-def _default_x0(system) -> np.ndarray:
-    """Return the continuous system's default initial state (its blocks' ``x0``)."""
-    return default_initial_state(system)
-
-
 def sampled_loop(
     controller: ct.NonlinearIOSystem,
     plant: ct.NonlinearIOSystem | None = None,
@@ -426,7 +422,7 @@ def sampled_loop(
     Returns
     -------
     control.InterconnectedSystem
-        The discrete-time loop; ``x0_default`` holds its blocks' default initial states
+        The discrete-time loop; its blocks hold their default initial states
         (the plant's ``x0``, an adaptive gain's initial value).
 
     Raises
@@ -507,8 +503,6 @@ def sampled_loop(
     # python-control lays an interconnection's params (the union of its blocks') over
     # every block; cleared, each block keeps its own (the two noise blocks' noise_std)
     loop.params = {}
-    extra = [np.zeros(b.nstates) for b in (*actuator, *sensor, *sensor_q)]
-    loop.x0_default = np.concatenate([world_d.x0_default, ctrl_d.x0_default, *extra])
     return loop
 
 

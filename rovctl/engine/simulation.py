@@ -9,12 +9,13 @@ import control as ct
 import numpy as np
 
 from ..core import pycontrol
-from ..core import validation as V
 from ..core.validation import SimulationError, guard_nonfinite
+from .evaluation import OUT
+from .grid import FixedGrid
 from .inputs import ExternalInputs
 from .plan import LoopPlan, loop_plan
 from .settings import check_horizon, check_memory, check_sample_time
-from .solvers import FixedGrid, FixedStepSolver, get_solver
+from .solvers import FixedStepSolver, get_solver
 
 __all__ = ["default_initial_state", "simulate"]
 
@@ -40,59 +41,41 @@ def default_initial_state(system: ct.InputOutputSystem) -> np.ndarray:
 
 
 def _simulate_sampled(system, t_final, x0, dt, params, inputs) -> ct.TimeResponseData:
-    """Simulate a discrete-time system (a sampled loop) on its sample grid."""
+    """Simulate a discrete-time system (a sampled loop) on its sample grid.
+
+    Its initial state and parameters are resolved by its loop plan, by the same rules as
+    a continuous loop's (:meth:`LoopPlan.initial_states`, :meth:`LoopPlan.resolve_params`).
+    """
     tf, step = check_horizon(t_final, system.dt)
     check_sample_time(system, dt)
-    X0 = np.array(getattr(system, "x0_default", np.zeros(system.nstates)), dtype=float)
-    if isinstance(x0, Mapping):
-        labels = list(system.state_labels)
-        for key, value in x0.items():
-            if key not in labels:
-                raise ValueError(f"x0: unknown state {key!r}; states are {labels}")
-            X0[labels.index(key)] = V.finite(f"x0[{key!r}]", value)
-    elif x0 is not None:
-        X0 = np.asarray(x0, dtype=float).reshape(-1)
-        if X0.size != system.nstates:
-            raise ValueError(f"x0 must have {system.nstates} values, got {X0.size}")
+    plan = loop_plan(system)
+    X0 = plan.single_state(plan.initial_states(x0)[0])
     T = FixedGrid(0.0, tf, step).array()
     ext = ExternalInputs(list(system.input_labels), inputs, T)
-    return ct.input_output_response(_with_params(system, params), T, ext.on_grid(T), X0)
+    return ct.input_output_response(_with_params(plan, params), T, ext.on_grid(T), X0)
 
 
-def _with_params(system, params):
-    """Return a copy of a discrete-time loop with ``params`` set by rovctl's key rules.
+def _with_params(plan: LoopPlan, params):
+    """Return a copy of a discrete-time loop whose blocks hold the resolved ``params``.
 
-    ``'name'`` sets the parameter in every block that has it, ``'block.name'`` in that
-    block only, and wins; an unknown key is a ``ValueError``. (python-control's own
-    ``params`` reach every block and ignore scoped keys.)
+    python-control's own ``params`` would reach every block and ignore scoped keys; each
+    block gets instead its dict from :meth:`LoopPlan.resolve_params` (``'name'`` for
+    every block that has it, ``'block.name'`` for one, unknown keys refused).
     """
+    system = plan.system
     if not params:
         return system
-    subs = list(system.syslist) if isinstance(system, ct.InterconnectedSystem) else [system]
-    by_name = {sub.name: sub for sub in subs}
-    bare, scoped = {}, {}
-    for key, value in params.items():
-        v = V.number(f"params[{key!r}]", value)
-        blk, dot, pname = str(key).partition(".")
-        if dot:
-            if blk not in by_name or pname not in by_name[blk].params:
-                raise ValueError(
-                    f"params: {key!r} is not a parameter of a block of {system.name!r} "
-                    f"(blocks {sorted(by_name)})"
-                )
-            scoped.setdefault(blk, {})[pname] = v
-        elif any(key in sub.params for sub in subs):
-            bare[key] = v
-        else:
-            raise ValueError(f"params: unknown parameter {key!r} of {system.name!r}")
+    blk_params = plan.resolve_params(params).params
     system = copy.deepcopy(system)
     if isinstance(system, ct.InterconnectedSystem):
         # python-control lays the interconnection's own params (the union of its blocks'
         # defaults) over each block's: clear them so that each block keeps its own.
         system.params = {}
-    for sub in system.syslist if isinstance(system, ct.InterconnectedSystem) else [system]:
-        sub.params = sub.params | {k: v for k, v in bare.items() if k in sub.params}
-        sub.params = sub.params | scoped.get(sub.name, {})
+        subs = system.syslist
+    else:
+        subs = [system]
+    for sub, p in zip(subs, blk_params, strict=True):
+        sub.params = {k: v for k, v in p.items() if k in sub.params}
     return system
 
 
@@ -105,7 +88,7 @@ def _one_pass_system(plan: LoopPlan, blk_params: list[dict], ext: ExternalInputs
     """
     rhs, out = plan.scalar_evaluator(blk_params)
     outputs = plan.outputs
-    if all(len(t) == 1 and t[0][0] == 1.0 and t[0][1] == "y" for t in outputs):
+    if all(len(t) == 1 and t[0][0] == 1.0 and t[0][1] is OUT for t in outputs):
         sel = [t[0][2] for t in outputs]
 
         def select(Y, E):

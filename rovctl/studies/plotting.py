@@ -64,6 +64,9 @@ def plot_figures_5_1_to_5_5(
     """
     figs = {}
     for key, (sig, ref, title, ylabel) in FIGURES_5_1_TO_5_5.items():
+        if key == "figure_5_3" and responses:
+            figs[key] = _control_inputs(responses, sig, title, ylabel)
+            continue
         fig = Figure(figsize=(7.0, 3.6), layout="constrained")
         ax = fig.add_subplot()
         for design, resp in responses.items():
@@ -77,6 +80,37 @@ def plot_figures_5_1_to_5_5(
         ax.legend(fontsize=8)
         figs[key] = fig
     return figs
+
+
+CHATTER_WINDOW = (10.0, 10.2)
+"""The window of Figure 5.3's zoomed panels, s: 0.2 s at mid-run, 200 steps at 1 ms."""
+
+
+def _control_inputs(responses, sig: str, title: str, ylabel: str) -> Figure:
+    """Figure 5.3: one row per design, the whole run and a zoom on CHATTER_WINDOW.
+
+    Drawn on one axis the four inputs overlap (their ranges differ tenfold at the start)
+    and NTSMC1's chattering, which the thesis's text points to, cannot be seen.
+    """
+    n = len(responses)
+    fig = Figure(figsize=(9.0, 1.9 * n + 0.6), layout="constrained")
+    axes = fig.subplots(n, 2, squeeze=False, sharex="col", width_ratios=(2.2, 1.0))
+    lo, hi = CHATTER_WINDOW
+    for row, (design, resp) in zip(axes, responses.items(), strict=True):
+        t, u = resp.time, _signal(resp, sig)
+        row[0].plot(t, u, lw=0.8, color="C0")
+        row[0].axvspan(lo, hi, color="C1", alpha=0.25, lw=0)
+        row[0].set(ylabel=f"{design}\n{ylabel}")
+        inside = (t >= lo) & (t <= hi)
+        row[1].plot(t[inside], u[inside], lw=0.8, color="C1", marker=".", ms=2)
+        row[1].set(xlim=(lo, hi))
+        for ax in row:
+            ax.grid(True, alpha=0.3)
+    axes[0, 0].set_title(f"{title} (Fig. 5.3)")
+    axes[0, 1].set_title(f"zoom: {lo:g}-{hi:g} s")
+    axes[-1, 0].set(xlabel="t [s]")
+    axes[-1, 1].set(xlabel="t [s]")
+    return fig
 
 
 FIGURES_5_9_5_10 = {
@@ -181,10 +215,19 @@ def plot_audit(result, max_envelopes: int = 200) -> dict[str, Figure]:
 
     if int(max_envelopes) < 1:
         raise ValueError(f"max_envelopes must be >= 1, got {max_envelopes!r}")
+    from matplotlib.ticker import FuncFormatter, LogLocator, NullFormatter
+
     runs = [r for r in result.runs if r.get("finite")]
     keys = list(result.summary["bounds"])
+    ctrl = result.summary.get("controller")
+    what = result.design
+    if ctrl and ctrl["design"] != result.design:
+        what = f"{ctrl['design'].upper()} ({ctrl['block']} of {result.design})"
+    elif ctrl:
+        what = ctrl["design"].upper()
     figs = {}
-    fig = Figure(figsize=(3.4 * len(keys), 3.4), layout="constrained")
+    fig = Figure(figsize=(4.2 * len(keys), 4.4), layout="constrained")
+    fig.suptitle(f"Bounds against measured settling, {what}")
     axes = fig.subplots(1, len(keys), squeeze=False)[0]
     for ax, key in zip(axes, keys, strict=True):
         pts = {True: ([], []), False: ([], [])}
@@ -214,13 +257,18 @@ def plot_audit(result, max_envelopes: int = 200) -> dict[str, Figure]:
             lo = min([*allv, *allm]) / 2.0
             ax.plot([lo, top], [lo, top], "k--", lw=0.8, label="measured = bound")
             ax.axhline(top, color="0.5", lw=0.6, ls=":")
-            ax.set(xscale="log", yscale="log")
-            ax.legend(fontsize=7)
+            ax.set(xscale="log", yscale="log", xlim=(lo, top), ylim=(lo, top * 1.3))
+            ax.set_aspect("equal", adjustable="box")
+            for axis in (ax.xaxis, ax.yaxis):  # 1-2-5 labels in plain numbers, no overlap
+                axis.set_major_locator(LogLocator(base=10.0, subs=(1.0, 2.0, 5.0), numticks=12))
+                axis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
+                axis.set_minor_formatter(NullFormatter())
+            ax.legend(fontsize=7, loc="upper left")
         ax.set(title=key, xlabel="bound [s]", ylabel="measured settling [s]")
         ax.grid(True, alpha=0.3, which="both")
     figs[f"audit_{result.design}_scatter"] = fig
 
-    fig = Figure(figsize=(7.0, 3.8), layout="constrained")
+    fig = Figure(figsize=(8.0, 4.4), layout="constrained")
     ax = fig.add_subplot()
     colors = {"finite-time": "C2", "exponential": "C0", "polynomial": "C1"}
     seen = set()
@@ -240,7 +288,7 @@ def plot_audit(result, max_envelopes: int = 200) -> dict[str, Figure]:
         )
         seen.add(kind)
     ax.set(
-        title=f"Error envelopes, {result.design}",
+        title=f"Error envelopes, {what}",
         xlabel="t [s]",
         ylabel="max over later times of |error|",
     )

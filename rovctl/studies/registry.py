@@ -25,6 +25,7 @@ import math
 import textwrap
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
+from enum import Enum
 from functools import cache
 
 import control as ct
@@ -44,6 +45,7 @@ __all__ = [
     "FINITE_TIME_EXPONENTS",
     "OBSERVER_RANGES",
     "AuditDesign",
+    "AuditKind",
     "audit_design",
     "controller_part",
     "format_catalog",
@@ -74,7 +76,23 @@ OBSERVER_RANGES = {
 """Default draws for the observer audits: plant initial angle/rate and the observer's
 initial estimates (the section 5.3 case is x(0) = (20, -60), estimates 0)."""
 
-KINDS = ("controller", "thesis_observer", "st_observer", "sig_half", "sta")
+
+class AuditKind(str, Enum):
+    """The analysis an audited design gets (a :class:`str`, its value)."""
+
+    CONTROLLER = "controller"
+    """A controller's theorem bounds (Theorems 1-4, TOISM, FTSMC)."""
+    THESIS_OBSERVER = "thesis_observer"
+    """The thesis observer's bounds of eq. 4.10 and comparison 4.28."""
+    ST_OBSERVER = "st_observer"
+    """The super-twisting observer's Lyapunov bound."""
+    SIG_HALF = "sig_half"
+    """The reference system :math:`\\dot x = -k\\,\\mathrm{sig}^{1/2}(x)`."""
+    STA = "sta"
+    """The super-twisting error system."""
+
+
+KINDS = tuple(k.value for k in AuditKind)
 """The kinds of analysis an audited design gets."""
 
 CONTROLLER_SIGNALS = ("e1", "e2", "s", "u_r")
@@ -114,7 +132,7 @@ class AuditDesign:
     """
 
     name: str
-    kind: str
+    kind: AuditKind
     build: Callable
     ranges: dict
     t_final: float
@@ -184,7 +202,7 @@ def _controller_design(
     bands = {"e1": CONTROLLER_TOL, "e2": CONTROLLER_TOL, "s": CONTROLLER_TOL}
     return AuditDesign(
         name=name,
-        kind="controller",
+        kind=AuditKind.CONTROLLER,
         build=build,
         ranges=ranges,
         t_final=20.0,
@@ -227,7 +245,7 @@ def _thesis_controller(design: str) -> AuditDesign:
     return _controller_design(design, lambda: thesis_loop(design), dict(CONTROLLER_RANGES))
 
 
-def _observer(kind_name: str, kind: str, t_final: float, keys: tuple) -> AuditDesign:
+def _observer(kind_name: str, kind: AuditKind, t_final: float, keys: tuple) -> AuditDesign:
     def build():
         return observer_case_loop(case_observer(kind_name))
 
@@ -272,12 +290,12 @@ def _registry() -> dict[str, AuditDesign]:
     out["toism"] = _case_controller("toism", make["toism"], {"e2": 1e-2})
     out["ftsmc"] = _case_controller("ftsmc", make["ftsmc"])
     for o in ("thesis_observer", "thesis_observer_n1"):
-        out[o] = _observer(o, "thesis_observer", 30.0, _THESIS_OBS_KEYS)
+        out[o] = _observer(o, AuditKind.THESIS_OBSERVER, 30.0, _THESIS_OBS_KEYS)
     for o in ("super_twisting", "super_twisting_theorem_gains"):
-        out[o] = _observer(o, "st_observer", 20.0, _ST_KEYS)
+        out[o] = _observer(o, AuditKind.ST_OBSERVER, 20.0, _ST_KEYS)
     out["sig_half"] = AuditDesign(
         name="sig_half",
-        kind="sig_half",
+        kind=AuditKind.SIG_HALF,
         build=sig_half_system,
         ranges={"x": (-4.0, 4.0)},
         t_final=6.0,
@@ -289,7 +307,7 @@ def _registry() -> dict[str, AuditDesign]:
     )
     out["super_twisting_errors"] = AuditDesign(
         name="super_twisting_errors",
-        kind="sta",
+        kind=AuditKind.STA,
         build=super_twisting_error_system,
         ranges={"e1": (-2.0, 2.0), "e2": (-2.0, 2.0), "phase": (0.0, 2.0 * math.pi)},
         t_final=15.0,

@@ -1,4 +1,4 @@
-r"""Settling-time bounds of the observers: the thesis's theorem (eq. 4.10) and super-twisting.
+r"""Settling-time bounds of the observers: the thesis's theorem (equation 4.10) and super-twisting.
 
 :func:`observer_theorem_bounds` applies the lemmas of :mod:`rovctl.analysis.bounds.lemmas` to the
 proof's last inequality (4.28) as the thesis does, checking each hypothesis;
@@ -48,7 +48,7 @@ def observer_theorem_bounds(
     n: int,
     warn: bool = True,
 ) -> dict:
-    r"""Return the observer theorem's three settling-time bounds (eq. 4.10), checked.
+    r"""Return the observer theorem's three settling-time bounds (equation 4.10), checked.
 
     The proof ends (eq. 4.28) with, for :math:`V = \|\tilde e_x\| + \|\tilde e_v\|`,
 

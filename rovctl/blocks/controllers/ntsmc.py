@@ -61,7 +61,7 @@ def surface_terms(e1, e2, alpha1, alpha2, alpha3, alpha4, m):
 
 
 def equivalent_control(e2, terms, theta, q, qdot_d, a1_hat, a2_hat, m):
-    """Return the equivalent control ``u_eq`` of eq. 3.7 (repeated in 3.17, 3.29, 3.47).
+    """Return the equivalent control ``u_eq`` of equation 3.7 (repeated in 3.17, 3.29, 3.47).
 
     ``u_eq = -e2 - alpha1 sig^alpha2(e1) - alpha3 sig^alpha4(e2) - a1 (x2d + e2)
     - a2 sin(x1d + e1) + x2d_dot``, with ``x2d + e2 = q`` and ``x1d + e1 = theta``.
@@ -70,7 +70,7 @@ def equivalent_control(e2, terms, theta, q, qdot_d, a1_hat, a2_hat, m):
 
 
 def integral_surface(e1, e2, z1, z2):
-    """Return the integral sliding surface (eq. 3.6): ``s = e1 + e2 + z1 + z2``.
+    """Return the integral sliding surface (equation 3.6): ``s = e1 + e2 + z1 + z2``.
 
     ``z1``, ``z2`` are the integrals from 0 to t of the terminal terms.
     """
@@ -78,27 +78,27 @@ def integral_surface(e1, e2, z1, z2):
 
 
 def derivative_surface(e2, e2dot, terms):
-    """Return the derivative sliding surface (eq. 3.16): ``s = e2 + e2dot + terms``."""
+    """Return the derivative sliding surface (equation 3.16): ``s = e2 + e2dot + terms``."""
     return e2 + e2dot + terms
 
 
 def fixed_gain_law(s, k, beta, eta, m):
-    """Return the reaching law of eqs. 3.7 / 3.17: ``-k sig^beta(s) - eta sgn(s)``."""
+    """Return the reaching law of equations 3.7 / 3.17: ``-k sig^beta(s) - eta sgn(s)``."""
     return -k * sigpow(s, beta, m) - eta * m.sign(s)
 
 
 def adaptive_law(s, h_hat, p_abs, m):
-    """Return the adaptive reaching law of eqs. 3.29 / 3.47: ``-sgn(s) h_hat |p|``."""
+    """Return the adaptive reaching law of equations 3.29 / 3.47: ``-sgn(s) h_hat |p|``."""
     return -m.sign(s) * h_hat * p_abs
 
 
 def adaptation_rate(s, p_abs, r):
-    """Return the adaptive law of eqs. 3.30 / 3.48: ``h_hat_dot = r |s| |p|``."""
+    """Return the adaptive law of equations 3.30 / 3.48: ``h_hat_dot = r |s| |p|``."""
     return r * abs(s) * p_abs
 
 
 def p_abs_position(theta, q, qdot, m):
-    """Return ``|p(x)| = |cos x1|`` of eq. 5.1, used by ANTSMC1 (3.29-3.30)."""
+    """Return ``|p(x)| = |cos x1|`` of equation 5.1, used by ANTSMC1 (3.29-3.30)."""
     return abs(m.cos(theta))
 
 
@@ -452,7 +452,7 @@ def _doc(key: str, extra: str, acc: str = "", hout: str = "") -> str:
 
 
 def ntsmc1(**kwargs) -> Block:
-    r"""Create NTSMC1: integral surface, sign reaching law (Theorem 1, eqs. 3.6-3.7).
+    r"""Create NTSMC1: integral surface, sign reaching law (Theorem 1, equations 3.6-3.7).
 
     .. math::
 
@@ -502,7 +502,7 @@ def ntsmc2(**kwargs) -> Block:
 
 
 def antsmc1(**kwargs) -> Block:
-    r"""Create ANTSMC1: integral surface, adaptive gain (Theorem 3, eqs. 3.28-3.30).
+    r"""Create ANTSMC1: integral surface, adaptive gain (Theorem 3, equations 3.28-3.30).
 
     .. math::
 
@@ -519,7 +519,7 @@ def antsmc1(**kwargs) -> Block:
 
 
 def antsmc2(**kwargs) -> Block:
-    r"""Create ANTSMC2: derivative surface, adaptive gain (Theorem 4, eqs. 3.46-3.48).
+    r"""Create ANTSMC2: derivative surface, adaptive gain (Theorem 4, equations 3.46-3.48).
 
     .. math::
 

@@ -43,6 +43,7 @@ from ..registry import (
     CONTROLLER_TOL,
     OBSERVER_RANGES,
     AuditDesign,
+    AuditKind,
     audit_design,
     loop_design,
 )
@@ -525,7 +526,9 @@ def audit(
         "convergence_counts_by_error": by_error,
         "warnings": caught,
     }
-    if spec.kind == "thesis_observer" and good:
+    if spec.controller is not None:
+        summary["controller"] = {"block": spec.block, "design": spec.controller.name}
+    if spec.kind is AuditKind.THESIS_OBSERVER and good:
         ex = [r["comparison_4_28"] for r in good]
         summary["comparison_4_28"] = {
             "holds_share": sum(c["holds"] for c in ex) / len(ex),
@@ -664,7 +667,7 @@ def bounds_report(
         loop = design
     else:
         spec = audit_design(design)
-        if spec.kind != "controller":
+        if spec.kind is not AuditKind.CONTROLLER:
             names = [e["name"] for e in CATALOG]
             raise ValueError(
                 f"design must be one of {names} or a loop with a rovctl controller, got {design!r}"
@@ -697,7 +700,7 @@ def bounds_report(
     blk = plan.resolve_params(params or None, validate=False)
     (own, _), _ = _block_params(plan, blk.params, blk.per_run, spec)
     chunk = Chunk(t, Y, settle, own, {}, dict.fromkeys(spec.tol, tol))
-    ana = ANALYZERS["controller"](spec, chunk)[0]
+    ana = ANALYZERS[AuditKind.CONTROLLER](spec, chunk)[0]
     b = ana.bounds
     if warn:
         for k, rec in b.items():

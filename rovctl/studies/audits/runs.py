@@ -40,6 +40,7 @@ from ...blocks.controllers.ntsmc import (
 )
 from ...core.backend import ARRAY
 from ...engine.solvers import ODE4, rk_step
+from ..registry import AuditKind
 
 __all__ = [
     "ANALYZERS",
@@ -307,7 +308,7 @@ def comparison_4_28(t, v0, p, n_sub: int | None = None) -> np.ndarray:
 
 
 def analyze_thesis_observer(design, c: Chunk) -> list[RunAnalysis]:
-    """Bounds of eq. 4.10 for each run, with Assumptions 2 and 3 checked on the run.
+    """Bounds of equation 4.10 for each run, with Assumptions 2 and 3 checked on the run.
 
     Parameters
     ----------
@@ -439,11 +440,11 @@ def _sta_records(e10: float, e20: float, c: Chunk, i: int, prefix: str, f_plus: 
 
 
 ANALYZERS = {
-    "controller": lambda spec, c: analyze_controller(spec.controller, c),
-    "thesis_observer": analyze_thesis_observer,
-    "st_observer": analyze_st_observer,
-    "sig_half": analyze_sig_half,
-    "sta": analyze_sta,
+    AuditKind.CONTROLLER: lambda spec, c: analyze_controller(spec.controller, c),
+    AuditKind.THESIS_OBSERVER: analyze_thesis_observer,
+    AuditKind.ST_OBSERVER: analyze_st_observer,
+    AuditKind.SIG_HALF: analyze_sig_half,
+    AuditKind.STA: analyze_sta,
 }
 """Analysis by design kind (:data:`rovctl.studies.registry.KINDS`)."""
 
@@ -466,9 +467,9 @@ def error_signals(kind: str, Y: dict) -> dict[str, np.ndarray]:
         (observers: ``x_hat - x``, ``v_hat - v``) or ``x``. Each is classified on its
         own, so that one error's chattering floor cannot mask another's decay.
     """
-    if kind in ("controller", "sta"):
+    if kind in (AuditKind.CONTROLLER, AuditKind.STA):
         return {"e1": Y["e1"], "e2": Y["e2"]}
-    if kind in ("thesis_observer", "st_observer"):
+    if kind in (AuditKind.THESIS_OBSERVER, AuditKind.ST_OBSERVER):
         return {"x": Y["x_hat"] - Y["x"], "v": Y["v_hat"] - Y["v"]}
     return {"x": Y["x"]}
 

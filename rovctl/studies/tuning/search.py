@@ -282,9 +282,9 @@ def tune(
     Parameters
     ----------
     loop_or_design : str, control.NonlinearIOSystem or callable
-        A controller design of :data:`rovctl.studies.registry.CATALOG` (``'ntsmc1'``,
-        ``'ntsmc2'``, ``'antsmc1'``, ``'antsmc2'``, ``'ntsmc1_ft'``, ``'toism'``: the
-        thesis case of eqs. 5.1-5.2 around it), a loop (any system
+        A controller design of :data:`rovctl.blocks.DESIGN_NAMES` (``'ntsmc1'``, ...,
+        ``'toism'``, ``'ftsmc'``: the thesis case of eqs. 5.1-5.2 around it,
+        :func:`rovctl.blocks.cases.design_loop`), a loop (any system
         :func:`rovctl.simulate_batch` runs, a user's ``control.nlsys`` included), or a
         zero-argument callable returning one (what a process pool can send).
     vary : dict of str to (float, float)
@@ -396,26 +396,11 @@ def tune(
     (True, ['controller.k'])
     """
     start = time.perf_counter()
-    spec = check_spec(loop_or_design)
-    loop = loop_of(spec) if not isinstance(spec, str) else design_loop(spec)
-    plan = loop_plan(loop)
-    plan.require_order("tune")
-    bounds = check_vary(plan, vary)
+    spec, loop, plan, bounds = _problem(loop_or_design, vary)
     names = list(bounds)
-    S = V.integer("scenarios", scenarios, minimum=1)
-    nv = S if validation is None else V.integer("validation", validation, minimum=1)
-    seed = V.integer("seed", seed, minimum=0)
-    vseed = (
-        seed + 1
-        if validation_seed is None
-        else V.integer("validation_seed", validation_seed, minimum=0)
+    S, nv, seed, vseed, generations, popsize, rtol, recombination = _check_search(
+        scenarios, validation, seed, validation_seed, generations, popsize, rtol, recombination
     )
-    generations = V.integer("generations", generations, minimum=1)
-    popsize = V.integer("popsize", popsize, minimum=5)
-    rtol = V.nonnegative("rtol", rtol)
-    recombination = V.finite("recombination", recombination)
-    if not 0.0 <= recombination <= 1.0:
-        raise ValueError(f"recombination must lie in [0, 1], got {recombination!r}")
     ctx, scen_ranges, st = setup(
         spec,
         loop,
@@ -437,83 +422,21 @@ def tune(
         parts=parts,
     )
     obj, cons, fixed, tol = ctx.objective, ctx.constraints, ctx.fixed, ctx.settings["tol"]
-    n_parts = ctx.n_parts
-    draws = draw(scen_ranges, S, seed)
-    vdraws = draw(scen_ranges, nv, vseed)
-
-    pool, close = make_executor(executor, n_parts, default="serial")
-    if pool is not None:
-        check_picklable(spec, pool, "loop_or_design")
-    ctx.pool = pool
+    draws, vdraws = draw(scen_ranges, S, seed), draw(scen_ranges, nv, vseed)
+    close = _open_pool(ctx, executor, spec)
     ev = Evaluator(ctx, draws, S)
-    history: list[dict] = []
-    best = [math.inf, math.inf]  # (violation, objective), the feasibility rule's order
     bar = progress_bar(progress, generations + 1, "tune", "gen")
-
-    def batch(X):
-        results = ev.evaluate(X)
-        if ev.new == 0:  # SciPy re-checking a member it has: no generation
-            return results
-        for r in results:
-            key = (r["violation"], r["objective"] if r["feasible"] else math.inf)
-            if key < tuple(best):
-                best[:] = key
-        history.append(
-            {
-                "generation": len(history),
-                "evaluated": ev.new,
-                "feasible": sum(r["feasible"] for r in results),
-                "best_objective": best[1] if best[0] == 0.0 and math.isfinite(best[1]) else None,
-                "best_violation": best[0],
-                "elapsed_s": time.perf_counter() - start,
-            }
-        )
-        if bar is not None:
-            bar.update()
-        return results
-
-    def energies(x):  # x: (N, P)
-        return np.array([r["energy"] for r in ev.evaluate(np.asarray(x).T)])
-
-    def gfun(x):  # the whole trial population: one batch (a generation)
-        if np.ndim(x) == 1:  # SciPy's probe for the number of constraints: no runs
-            return np.zeros(len(cons))
-        rs = batch(np.asarray(x).T)
-        return np.stack([r["g"] for r in rs], axis=1)
+    gens = _Generations(ev, bar, start)
+    history = gens.history
 
     lows = np.array([b[0] for b in bounds.values()])
     highs = np.array([b[1] for b in bounds.values()])
-    rng = np.random.default_rng([seed, 1])
-    init = _lhs(rng, popsize, lows, highs)
     base_gains = {k: default_value(plan, k) for k in names}
     has_base = all(v is not None for v in base_gains.values())
-    if include_current and has_base:
-        current = np.array([base_gains[k] for k in names])
-        if np.all((current >= lows) & (current <= highs)):
-            init[0] = current
-    kwargs = {
-        "maxiter": generations,
-        "init": init,
-        "tol": rtol,
-        "atol": 0.0,
-        "mutation": mutation,
-        "recombination": recombination,
-        "polish": False,
-        "vectorized": True,
-        "updating": "deferred",
-    }
-    sig = inspect.signature(_de()).parameters
-    kwargs["rng" if "rng" in sig else "seed"] = rng
-    if cons:
-        from scipy.optimize import NonlinearConstraint
-
-        kwargs["constraints"] = NonlinearConstraint(gfun, -np.inf, 0.0)
-        func = energies
-    else:
-
-        def func(x):
-            return np.array([r["energy"] for r in batch(np.asarray(x).T)])
-
+    current = np.array([base_gains[k] for k in names]) if include_current and has_base else None
+    kwargs = _de_options(seed, popsize, lows, highs, current, generations, rtol)
+    kwargs.update(mutation=mutation, recombination=recombination)
+    func = gens.problem(cons, kwargs)
     try:
         with warnings.catch_warnings():
             # Candidate gains lie outside theorems' hypotheses all the time.
@@ -532,52 +455,7 @@ def tune(
 
     feasible = bool(s_tune["feasible"])
     success = feasible and math.isfinite(s_tune["objective"])
-    if not feasible:
-        worst = ", ".join(
-            f"{c.text} (got {s_tune['constraints'][c.text]:.6g})"
-            for c, gi in zip(cons, s_tune["g"], strict=True)
-            if gi > 0.0
-        )
-        message = (
-            "infeasible: no gains found in the ranges meet the constraints on the tuning "
-            f"scenarios; the least-violating gains are reported, violating {worst} (total "
-            f"relative violation {s_tune['violation']:.4g})"
-        )
-    elif not success:
-        message = (
-            f"feasible, but the objective {obj.name} is not finite for the best gains "
-            "(not settled?)"
-        )
-    else:
-        gens = f"{int(de.nit)} generation{'' if int(de.nit) == 1 else 's'}"
-        message = "feasible: the tuned gains meet every constraint on the tuning scenarios; " + (
-            f"the search converged in {gens}"
-            if de.success
-            else f"the search stopped at its limit of {gens}, not converged"
-        )
-    n_runs = ev.runs + vev.runs
-    meta = {
-        "t_final": st.t_final,
-        "dt": st.dt,
-        "solver": st.solver,
-        "tol": tol,
-        "ranges": {k: list(v) for k, v in scen_ranges.items()},
-        "params": fixed,
-        "seed": seed,
-        "validation_seed": vseed,
-        "popsize": popsize,
-        "generations": generations,
-        "parts": n_parts,
-        "optimizer": "scipy.optimize.differential_evolution",
-        "nit": int(de.nit),
-    }
-    baseline = None
-    if has_base:
-        baseline = {
-            "gains": base_gains,
-            "tuning": report(s_base, S, seed),
-            "validation": report(s_val[1], nv, vseed),
-        }
+    message = _message(s_tune, cons, obj.name, feasible, success, de)
     name = spec if isinstance(spec, str) else getattr(loop, "name", "loop")
     return TuneResult(
         design=name,
@@ -588,14 +466,24 @@ def tune(
         quantile=quantile,
         tuning=report(s_tune, S, seed),
         validation=report(s_val[0], nv, vseed),
-        baseline=baseline,
+        baseline=(
+            {"gains": base_gains, "tuning": report(s_base, S, seed)}
+            | {"validation": report(s_val[1], nv, vseed)}
+            if has_base
+            else None
+        ),
         history=history,
         feasible=feasible,
         success=success,
         message=message,
-        n_runs=int(n_runs),
+        n_runs=int(ev.runs + vev.runs),
         elapsed_s=time.perf_counter() - start,
-        meta=meta,
+        meta={
+            **_settings_meta(st, tol, scen_ranges, fixed),
+            **{"seed": seed, "validation_seed": vseed, "popsize": popsize},
+            **{"generations": generations, "parts": ctx.n_parts, "nit": int(de.nit)},
+            "optimizer": "scipy.optimize.differential_evolution",
+        },
     )
 
 
@@ -713,13 +601,7 @@ def evaluate_gains(
         executor=executor,
         parts=parts,
     )
-    pool, close = make_executor(executor, ctx.n_parts, default="serial")
-    try:
-        check_picklable(spec, pool, "loop_or_design")
-    except TypeError:
-        close()
-        raise
-    ctx.pool = pool
+    close = _open_pool(ctx, executor, spec)
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", V.TheoremConditionWarning)
@@ -734,3 +616,161 @@ def _de():
     from scipy.optimize import differential_evolution
 
     return differential_evolution
+
+
+def _check_search(scenarios, validation, seed, validation_seed, generations, popsize, rtol, rec):
+    """Check the search's sizes, seeds and DE settings; return them as numbers."""
+    S = V.integer("scenarios", scenarios, minimum=1)
+    nv = S if validation is None else V.integer("validation", validation, minimum=1)
+    seed = V.integer("seed", seed, minimum=0)
+    vseed = (
+        seed + 1
+        if validation_seed is None
+        else V.integer("validation_seed", validation_seed, minimum=0)
+    )
+    generations = V.integer("generations", generations, minimum=1)
+    popsize = V.integer("popsize", popsize, minimum=5)
+    rtol = V.nonnegative("rtol", rtol)
+    rec = V.finite("recombination", rec)
+    if not 0.0 <= rec <= 1.0:
+        raise ValueError(f"recombination must lie in [0, 1], got {rec!r}")
+    return S, nv, seed, vseed, generations, popsize, rtol, rec
+
+
+def _de_options(seed, popsize, lows, highs, current, generations, rtol) -> dict:
+    """Return differential_evolution's options for one vectorized call per generation.
+
+    A seeded Latin hypercube start (the current gains its first member when they lie in
+    the ranges), deferred updating, no polishing.
+    """
+    rng = np.random.default_rng([seed, 1])
+    init = _lhs(rng, popsize, lows, highs)
+    if current is not None and np.all((current >= lows) & (current <= highs)):
+        init[0] = current
+    kwargs = {
+        "maxiter": generations,
+        "init": init,
+        "tol": rtol,
+        "atol": 0.0,
+        "polish": False,
+        "vectorized": True,
+        "updating": "deferred",
+    }
+    sig = inspect.signature(_de()).parameters
+    kwargs["rng" if "rng" in sig else "seed"] = rng
+    return kwargs
+
+
+def _message(s_tune, cons, objective: str, feasible: bool, success: bool, de) -> str:
+    """Say what happened, in words that agree with `feasible` and `success`."""
+    if not feasible:
+        worst = ", ".join(
+            f"{c.text} (got {s_tune['constraints'][c.text]:.6g})"
+            for c, gi in zip(cons, s_tune["g"], strict=True)
+            if gi > 0.0
+        )
+        return (
+            "infeasible: no gains found in the ranges meet the constraints on the tuning "
+            f"scenarios; the least-violating gains are reported, violating {worst} (total "
+            f"relative violation {s_tune['violation']:.4g})"
+        )
+    if not success:
+        return (
+            f"feasible, but the objective {objective} is not finite for the best gains "
+            "(not settled?)"
+        )
+    gens = f"{int(de.nit)} generation{'' if int(de.nit) == 1 else 's'}"
+    return "feasible: the tuned gains meet every constraint on the tuning scenarios; " + (
+        f"the search converged in {gens}"
+        if de.success
+        else f"the search stopped at its limit of {gens}, not converged"
+    )
+
+
+class _Generations:
+    """The search's history: one entry per generation that simulated new members."""
+
+    def __init__(self, ev, bar, start: float) -> None:
+        self.ev, self.bar, self.start = ev, bar, start
+        self.history: list[dict] = []
+        self.best = (math.inf, math.inf)  # (violation, objective), the feasibility order
+
+    def batch(self, X):
+        """Evaluate one population (columns of `X`) and record the generation."""
+        ev = self.ev
+        results = ev.evaluate(X)
+        if ev.new == 0:  # SciPy re-checking a member it has: no generation
+            return results
+        for r in results:
+            key = (r["violation"], r["objective"] if r["feasible"] else math.inf)
+            self.best = min(self.best, key)
+        violation, objective = self.best
+        self.history.append(
+            {
+                "generation": len(self.history),
+                "evaluated": ev.new,
+                "feasible": sum(r["feasible"] for r in results),
+                "best_objective": (
+                    objective if violation == 0.0 and math.isfinite(objective) else None
+                ),
+                "best_violation": violation,
+                "elapsed_s": time.perf_counter() - self.start,
+            }
+        )
+        if self.bar is not None:
+            self.bar.update()
+        return results
+
+    def problem(self, cons, kwargs: dict):
+        """Return the function DE minimises; with constraints, add them to `kwargs`.
+
+        With constraints, SciPy evaluates the constraint function on each whole trial
+        population first (one batch, a generation) and the energies after (from the
+        evaluator's cache); without, the energies are the generation's batch.
+        """
+        ev = self.ev
+        if not cons:
+            return lambda x: np.array([r["energy"] for r in self.batch(np.asarray(x).T)])
+        from scipy.optimize import NonlinearConstraint
+
+        def gfun(x):  # the whole trial population: one batch (a generation)
+            if np.ndim(x) == 1:  # SciPy's probe for the number of constraints: no runs
+                return np.zeros(len(cons))
+            rs = self.batch(np.asarray(x).T)
+            return np.stack([r["g"] for r in rs], axis=1)
+
+        kwargs["constraints"] = NonlinearConstraint(gfun, -np.inf, 0.0)
+        return lambda x: np.array([r["energy"] for r in ev.evaluate(np.asarray(x).T)])
+
+
+def _settings_meta(st, tol, ranges, fixed) -> dict:
+    """Return the run settings a tuning result reports."""
+    return {
+        "t_final": st.t_final,
+        "dt": st.dt,
+        "solver": st.solver,
+        "tol": tol,
+        "ranges": {k: list(v) for k, v in ranges.items()},
+        "params": fixed,
+    }
+
+
+def _problem(loop_or_design, vary):
+    """Return the spec, its loop, the loop's plan and the checked search ranges."""
+    spec = check_spec(loop_or_design)
+    loop = loop_of(spec) if not isinstance(spec, str) else design_loop(spec)
+    plan = loop_plan(loop)
+    plan.require_order("tune")
+    return spec, loop, plan, check_vary(plan, vary)
+
+
+def _open_pool(ctx, executor, spec):
+    """Make the executor once for every generation, check the spec can travel; return close."""
+    pool, close = make_executor(executor, ctx.n_parts, default="serial")
+    try:
+        check_picklable(spec, pool, "loop_or_design")
+    except TypeError:
+        close()
+        raise
+    ctx.pool = pool
+    return close
