@@ -21,6 +21,7 @@ from collections.abc import Sequence
 
 from .blocks.cases import THESIS_X0, design_loop
 from .blocks.controllers.catalog import DESIGN_NAMES
+from .core import validation as V
 from .core.records import jsonable
 from .core.validation import FeedthroughError, SimulationError
 from .engine.simulation import simulate
@@ -338,6 +339,10 @@ def _low_high(parts: list[str], value: str, what: str) -> tuple[float, float]:
 def _cmd_sweep(args) -> int:
 
     vary = dict(_parse_vary(v) for v in args.vary)
+    if args.runs is not None:
+        V.integer("--runs", args.runs, minimum=1)
+    elif any(isinstance(v, tuple) for v in vary.values()):
+        raise ValueError("--runs is required with LOW:HIGH entries of --vary (random samples)")
     result = sweep(
         args.design,
         vary=vary,

@@ -77,3 +77,38 @@ def test_undocumented_parameter_is_caught():
         """
 
     assert _documented("\n" + inspect.getdoc(f)) == {"a"}
+
+
+def _every_docstring():
+    import importlib
+    import inspect
+    import pathlib
+
+    root = pathlib.Path(rovctl.__file__).parent
+    for path in sorted(root.rglob("*.py")):
+        parts = path.relative_to(root.parent).with_suffix("").parts
+        name = ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
+        mod = importlib.import_module(name)
+        yield name, mod.__doc__ or ""
+        for attr, obj in vars(mod).items():
+            if getattr(obj, "__module__", None) != name:
+                continue
+            yield f"{name}.{attr}", inspect.getdoc(obj) or ""
+            for sub, member in vars(obj).items() if inspect.isclass(obj) else ():
+                doc = getattr(member, "__doc__", None)
+                if isinstance(doc, str):
+                    yield f"{name}.{attr}.{sub}", doc
+
+
+def test_no_docstring_holds_control_characters():
+    # a "\b" in a non-raw docstring is a backspace byte: "\begin{pmatrix}" renders broken
+    bad = [
+        where
+        for where, doc in _every_docstring()
+        if any(ord(c) < 32 and c not in "\n\t" for c in doc)
+    ]
+    assert not bad, bad
+
+
+def test_the_check_sees_a_backspace():
+    assert any(ord(c) < 32 and c not in "\n\t" for c in "P = \begin{pmatrix}")

@@ -231,3 +231,57 @@ def test_cli_failure_through_the_entry_point_has_no_traceback(tmp_path):
     )
     assert proc.returncode == 2
     assert "Traceback" not in proc.stderr and len(proc.stderr.strip().splitlines()) == 1
+
+
+# --- errors name what the user wrote (issue 19) ------------------------------------------
+
+
+def test_a_renamed_keyword_is_named_as_written(quiet):
+    import math
+
+    from rovctl.blocks import reference, rov_pitch_model
+
+    with pytest.warns(DeprecationWarning), pytest.raises(ValueError, match=r"^fd_step must"):
+        reference(math.sin, fd_step=0)
+    with pytest.raises(ValueError, match=r"^fd_dt must"):
+        reference(math.sin, fd_dt=0)
+    f, g = rov_pitch_model()
+    with (
+        pytest.warns(DeprecationWarning),
+        pytest.raises(ValueError, match=r"^alpha2 must exceed the perturbation bound f_plus = 5"),
+    ):
+        rovctl.super_twisting_observer(f, g, 1, f_plus=5, alpha2=4)
+    with pytest.raises(ValueError, match=r"^k2 must exceed the perturbation bound f_plus = 5"):
+        rovctl.super_twisting_observer(f, g, 1, f_plus=5, k2=4)
+    with pytest.warns(DeprecationWarning), pytest.raises(ValueError, match=r"^n_runs must be"):
+        rovctl.sweep("ntsmc1", vary={"b_hat": (1.0, 2.0)}, n_runs=0, seed=0)
+    with pytest.raises(ValueError, match=r"^n_samples must be"):
+        rovctl.sweep("ntsmc1", vary={"b_hat": (1.0, 2.0)}, n_samples=0, seed=0)
+
+
+@pytest.mark.parametrize(
+    "argv,needle",
+    [
+        (["sweep", "ntsmc1", "--vary", "k=0.5:2", "--runs", "0"], "--runs must be an integer"),
+        (["sweep", "ntsmc1", "--vary", "k=0.5:2"], "--runs is required with LOW:HIGH entries"),
+    ],
+)
+def test_cli_names_its_own_options(capsys, argv, needle):
+    from rovctl.cli import main
+
+    assert main(argv) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and needle in err[0]
+
+
+def test_controller_bounds_refuses_an_unknown_parameter():
+    with pytest.raises(ValueError, match=r"'kk' is not a parameter of ntsmc1.*'k'"):
+        rovctl.controller_bounds("ntsmc1", {"kk": 1.0}, (1.0, 0.0), 0.5, warn=False)
+
+
+def test_a_reference_that_is_nan_from_the_start_is_a_simulation_error(quiet):
+    from rovctl.blocks import reference
+
+    loop = rovctl.tracking_loop(rovctl.ntsmc1(), reference=reference(lambda t: float("nan")))
+    with pytest.raises(rovctl.SimulationError, match=r"non-finite output \[.*'theta_d'.*t = 0 s"):
+        rovctl.simulate(loop, 0.1)

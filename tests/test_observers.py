@@ -136,8 +136,11 @@ def test_super_twisting_gain_checks():
     with pytest.warns(rovctl.TheoremConditionWarning, match="Davila"):
         obs = rovctl.super_twisting_observer(ROV_F, ROV_G, 1, f_plus=4.0)
     assert obs.params["st_k1"] == 3.0 and obs.params["st_k2"] == pytest.approx(4.4)
-    with pytest.raises(ValueError, match="st_k2 must exceed"):
+    # the factory's message names its own keywords; a params override names the keys
+    with pytest.raises(ValueError, match=r"^k2 must exceed the perturbation bound f_plus"):
         rovctl.super_twisting_observer(ROV_F, ROV_G, 1, f_plus=2.0, k1=9.0, k2=2.0)
+    with pytest.raises(ValueError, match=r"^st_k2 must exceed the perturbation bound st_f_plus"):
+        obs.validate({"st_k2": 3.0})
     with pytest.raises(ValueError, match="f_plus"):
         rovctl.super_twisting_observer(ROV_F, ROV_G, 1, f_plus=-1.0)
 

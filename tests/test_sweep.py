@@ -155,7 +155,7 @@ def test_cli_sweep_json_csv_and_errors(capsys, quiet):
     for argv, msg in [
         (["sweep", "ntsmc1", "--vary", "b=3:1", "--runs", "2", "--seed", "1"], "low = 3"),
         (["sweep", "ntsmc1", "--vary", "b", "--runs", "2"], "--vary must look like"),
-        (["sweep", "ntsmc1", "--vary", "b=1:2", "--runs", "0", "--seed", "1"], "n_samples"),
+        (["sweep", "ntsmc1", "--vary", "b=1:2", "--runs", "0", "--seed", "1"], "--runs must"),
         (["sweep", "ntsmc1", "--vary", "b=1:x", "--runs", "2", "--seed", "1"], "numbers"),
         (["sweep", "ntsmc1", "--vary", "b=1,2", "--executor", "threads"], "invalid choice"),
     ]:

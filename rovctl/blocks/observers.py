@@ -491,14 +491,18 @@ def thesis_observer(
 # --- the super-twisting observer (Davila, Fridman & Levant 2005) ----------------------------
 
 
-def _validate_st(p: Mapping) -> None:
-    fp = V.positive("st_f_plus", p["st_f_plus"], strict=False)
-    k1 = V.positive("st_k1", p["st_k1"])
-    k2 = V.positive("st_k2", p["st_k2"])
+_ST_NAMES = {"st_f_plus": "st_f_plus", "st_k1": "st_k1", "st_k2": "st_k2"}
+
+
+def _validate_st(p: Mapping, names: Mapping = _ST_NAMES) -> None:
+    # `names`: how the user called each parameter (the factory's keywords, or the keys)
+    fp = V.positive(names["st_f_plus"], p["st_f_plus"], strict=False)
+    k1 = V.positive(names["st_k1"], p["st_k1"])
+    k2 = V.positive(names["st_k2"], p["st_k2"])
     if not k2 > fp:
         raise ValueError(
-            f"st_k2 must exceed the perturbation bound st_f_plus = {fp:g} (Davila, Fridman "
-            f"& Levant 2005, Theorem 1: k2 > f+), got {p['st_k2']!r}"
+            f"{names['st_k2']} must exceed the perturbation bound {names['st_f_plus']} = "
+            f"{fp:g} (Davila, Fridman & Levant 2005, Theorem 1: k2 > f+), got {p['st_k2']!r}"
         )
     c = super_twisting_conditions(k1, k2, fp)
     V.theorem(
@@ -614,18 +618,23 @@ def super_twisting_observer(
     >>> [round(v, 6) for v in obs.dynamics(0.0, [0.0, 0.0], [1.0, 0.0]).tolist()]
     [3.0, 6.924413]
     """
+    names = {
+        "st_f_plus": "f_plus",
+        "st_k1": V.given_name("k1", k1, "alpha1", alpha1),
+        "st_k2": V.given_name("k2", k2, "alpha2", alpha2),
+    }
     k1 = V.renamed("super_twisting_observer", "k1", k1, "alpha1", alpha1)
     k2 = V.renamed("super_twisting_observer", "k2", k2, "alpha2", alpha2)
     n = check_chain_model(f, g, n)
     fp = V.positive("f_plus", f_plus, strict=False)
     params = {
-        "st_k1": 1.5 * math.sqrt(fp) if k1 is None else V.finite("k1", k1),
-        "st_k2": 1.1 * fp if k2 is None else V.finite("k2", k2),
+        "st_k1": 1.5 * math.sqrt(fp) if k1 is None else V.finite(names["st_k1"], k1),
+        "st_k2": 1.1 * fp if k2 is None else V.finite(names["st_k2"], k2),
         "st_f_plus": fp,
     }
     if params["st_k1"] == 0.0:
         raise ValueError("k1 must be > 0 (with f_plus = 0 give k1 and k2)")
-    _validate_st(params)
+    _validate_st(params, names)
     inputs, outputs, states, init = _observer_signals(n, inputs, outputs, states, xhat0, vhat0)
 
     def dynamics(t, s, u, p, m):

@@ -80,8 +80,9 @@ def reference(
     """
     if not callable(theta_d):
         raise ValueError(f"theta_d must be callable theta_d(t), got {theta_d!r}")
+    fd_name = V.given_name("fd_dt", fd_dt, "fd_step", fd_step)
     fd_dt = V.renamed("reference", "fd_dt", fd_dt, "fd_step", fd_step)
-    h = V.positive("fd_dt", 1e-3 if fd_dt is None else fd_dt)
+    h = V.positive(fd_name, 1e-3 if fd_dt is None else fd_dt)
     q_d = q_d if q_d is not None else _central_derivative(theta_d, h)
     qdot_d = qdot_d if qdot_d is not None else _central_derivative(q_d, h)
     outputs = signal_names("outputs", outputs, ["theta_d", "q_d", "qdot_d"])

@@ -214,6 +214,31 @@ def renamed(where: str, new: str, value, old: str, old_value, *, why: str = ""):
     return old_value
 
 
+def given_name(new: str, value, old: str, old_value) -> str:
+    """Return the name a keyword was given by: its deprecated one if only that was used.
+
+    Messages about a value name what the user wrote (``n_runs``, not ``n_samples``).
+
+    Parameters
+    ----------
+    new, old : str
+        Current and deprecated keyword names.
+    value, old_value : object
+        Their values (None when not given).
+
+    Returns
+    -------
+    str
+        `old` when only `old_value` was given, else `new`.
+
+    Examples
+    --------
+    >>> given_name("k2", None, "alpha2", 4.0), given_name("k2", 4.0, "alpha2", None)
+    ('alpha2', 'k2')
+    """
+    return old if old_value is not None and value is None else new
+
+
 def deprecated_attributes(module: str, names: Mapping[str, tuple[str, object]]):
     """Return a module ``__getattr__`` answering former attribute names with a warning.
 

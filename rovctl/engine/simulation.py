@@ -162,6 +162,19 @@ def _python_control_system(plan: LoopPlan, blk_params: list[dict], ext: External
     return _loop_system(plan, updfcn, outfcn)
 
 
+def _first_step_failure(run, plan: LoopPlan, X0, ext: ExternalInputs, T) -> str:
+    """Say why the first step failed: the non-finite signals at t = 0, or the state."""
+    u0 = np.asarray(ext.at(0.0) if ext.callable else ext.on_grid(T)[..., 0], dtype=float)
+    with np.errstate(all="ignore"):
+        y0 = np.asarray(run.output(0.0, X0, u0.reshape(-1)), dtype=float).reshape(-1)
+        dx = np.asarray(run.dynamics(0.0, X0, u0.reshape(-1)), dtype=float).reshape(-1)
+    bad = [plan.output_labels[i] for i in np.flatnonzero(~np.isfinite(y0))]
+    if bad:
+        return f"non-finite output {bad} at t = 0 s (the first step could not be taken)"
+    bad = [plan.state_labels[i] for i in np.flatnonzero(~np.isfinite(dx))]
+    return f"non-finite derivative of {bad or plan.state_labels} at t = 0 s (the first step)"
+
+
 def _guard_overflow(sub) -> None:
     """Make a user system's overflow a SimulationError, as on the one-pass path."""
     for attr in ("updfcn", "outfcn"):
@@ -287,15 +300,22 @@ def simulate(
         run = _python_control_system(plan, blk_params, ext)
     U = 0.0 if ext.callable else ext.on_grid(T)
     fixed = isinstance(method, type) and issubclass(method, FixedStepSolver)
-    resp = ct.input_output_response(
-        run,
-        T,
-        U,
-        X0,
-        solve_ivp_method=method,
-        solve_ivp_kwargs={"dt": step} if fixed else {},
-        ignore_errors=True,
-    )
+    try:
+        resp = ct.input_output_response(
+            run,
+            T,
+            U,
+            X0,
+            solve_ivp_method=method,
+            solve_ivp_kwargs={"dt": step} if fixed else {},
+            ignore_errors=True,
+        )
+    except ValueError as exc:
+        # python-control cannot build a response of the one point before a first step
+        # that failed (a non-finite state or signal at t = 0)
+        if "wrong shape" not in str(exc):
+            raise
+        raise SimulationError(_first_step_failure(run, plan, X0, ext, T), time=0.0) from exc
     if not resp.success:
         # The solver stopped at the first step it could not complete (a non-finite
         # state): the response holds the steps before it.

@@ -274,6 +274,7 @@ def make_executor(executor, n_parts: int, *, default: str = "process"):
 
 
 def _samples(n_samples, n_runs) -> int | None:
+    name = V.given_name("n_samples", n_samples, "n_runs", n_runs)
     n_samples = V.renamed(
         "sweep",
         "n_samples",
@@ -284,7 +285,7 @@ def _samples(n_samples, n_runs) -> int | None:
     )
     if n_samples is None:
         return None
-    return V.integer("n_samples", n_samples, minimum=1)
+    return V.integer(name, n_samples, minimum=1)
 
 
 def sweep(

@@ -57,12 +57,18 @@ def design_params(design: str, params: Mapping | None) -> tuple[str, dict]:
     design : str
         ``'ntsmc1'`` ... ``'antsmc2'``, ``'toism'`` or ``'ftsmc'``.
     params : mapping or None
-        Overrides; keys that are not controller parameters are ignored.
+        Overrides, by the controller's parameter names (``'k'``, ``'beta'``, ...).
 
     Returns
     -------
     tuple
         The lower-case design name and the merged parameters.
+
+    Raises
+    ------
+    ValueError
+        For an unknown design or a key that is not a parameter of the design (the
+        message lists them).
     """
     key = str(design).lower()
     known = [*sorted(CONTROLLERS), *_OWN_BOUNDS]
@@ -70,8 +76,13 @@ def design_params(design: str, params: Mapping | None) -> tuple[str, dict]:
         raise ValueError(f"design must be one of {known}, got {design!r}")
     merged = dict(_default_params(key))
     for name, value in (params or {}).items():
-        if name in merged:
-            merged[name] = V.finite(f"params[{name!r}]", value)
+        if name not in merged:
+            raise V.UnknownNameError(
+                f"params: {name!r} is not a parameter of {key}; its parameters are "
+                f"{sorted(merged)}",
+                name,
+            )
+        merged[name] = V.finite(f"params[{name!r}]", value)
     return key, merged
 
 

@@ -527,7 +527,7 @@ def super_twisting_optimized_bound(
     :math:`\dot V \le -q_P\|\zeta\| \le -q_P(V/\lambda_{\max}(P))^{1/2}` and
     :math:`T \le 2(\lambda_{\max}(P)V_0)^{1/2}/q_P`. rovctl minimises the
     direction-free factor :math:`\lambda_{\max}(P)/q_P` over
-    :math:`P = egin{pmatrix}a & b\ b & 1\end{pmatrix}` (the bound is invariant under
+    :math:`P = \begin{pmatrix}a & b \\ b & 1\end{pmatrix}` (the bound is invariant under
     scaling :math:`P`; Nelder-Mead from Moreno-Osorio's :math:`P` and a grid of starts,
     cached per gain set) and evaluates the bound with that :math:`P`. The minimiser only
     chooses :math:`P`; the record holds whenever the found :math:`P` passes the checks,
