@@ -86,12 +86,12 @@ def current_parameters(system: ct.NonlinearIOSystem) -> dict:
     Parameters
     ----------
     system : control.NonlinearIOSystem
-        The system.
+        A system whose parameters a simulation (or :func:`bind_parameters`) has bound.
 
     Returns
     -------
     dict
-        Parameter name -> value.
+        Parameter name -> value, a copy.
     """
     return dict(system._current_params)
 
@@ -120,12 +120,8 @@ def output_value(system: ct.NonlinearIOSystem, t: float, x, u) -> np.ndarray:
 
     Parameters
     ----------
-    system : control.NonlinearIOSystem
-        The system (parameters bound by :func:`bind_parameters`).
-    t : float
-        Time, s.
-    x, u : array_like
-        State, shape (nstates,), and input, shape (ninputs,).
+    system, t, x, u
+        As for :func:`state_derivative`.
 
     Returns
     -------
