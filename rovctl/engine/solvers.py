@@ -66,6 +66,7 @@ from scipy.integrate import DenseOutput, OdeSolver
 from .grid import FixedGrid, step_argument
 
 __all__ = [
+    "NONFINITE_MESSAGE",
     "ODE1",
     "ODE2",
     "ODE3",
