@@ -130,3 +130,24 @@ def scalar_pendulum_loop():
     return ct.interconnect(
         [plant, pd_controller()], inputs=[], outputs=["angle", "rate", "torque"], name="scalar"
     )
+
+
+def loop_that_kills_its_first_worker():
+    """A loop factory whose first call, in a worker process, kills that process (SIGKILL).
+
+    The marker file named by ROVCTL_TEST_KILL_MARKER is created before the kill, so only
+    one worker dies; ROVCTL_TEST_KILL_ALWAYS=1 kills every worker. The process named by
+    ROVCTL_TEST_MAIN_PID (the test's, where the sweep builds the loop once) is spared.
+    """
+    import os
+    import signal
+
+    from rovctl.blocks import thesis_loop
+
+    marker = os.environ["ROVCTL_TEST_KILL_MARKER"]
+    worker = os.getpid() != int(os.environ["ROVCTL_TEST_MAIN_PID"])
+    if worker and (os.environ.get("ROVCTL_TEST_KILL_ALWAYS") == "1" or not os.path.exists(marker)):
+        with open(marker, "w"):
+            pass
+        os.kill(os.getpid(), signal.SIGKILL)
+    return thesis_loop("ntsmc1")

@@ -3,6 +3,7 @@
 import csv
 import io
 import json
+import os
 import warnings
 from concurrent.futures import ProcessPoolExecutor
 
@@ -143,7 +144,11 @@ def test_cli_sweep_json_csv_and_errors(capsys, quiet):
     args += ["--runs", "2", "--seed", "3", "--t-final", "0.2", "--dt", "0.01"]
     assert main([*args, "--executor", "serial", "--chunk-size", "3"]) == 0
     data = json.loads(capsys.readouterr().out)
-    assert set(data) == {"loop", "t_final", "dt", "solver", "seed", "vary", "n_runs", "runs"}
+    assert set(data) == {"loop", "t_final", "dt", "solver", "seed", "vary", "n_runs", "runs"} | {
+        "pool_restarts",
+        "retried_chunks",
+    }
+    assert data["pool_restarts"] == 0 and data["retried_chunks"] == 0
     assert data["n_runs"] == 4 and data["vary"]["plant_theta"] == {"uniform": [4.0, 6.0]}
     run = data["runs"][0]
     assert list(run)[:3] == ["run", "plant_theta", "b"]
@@ -162,3 +167,36 @@ def test_cli_sweep_json_csv_and_errors(capsys, quiet):
         assert main(argv) == 2
         err = capsys.readouterr().err
         assert err.startswith("rovctl: error:") and msg in err and err.count("\n") == 1
+
+
+def test_a_killed_worker_loses_no_rows(tmp_path, monkeypatch, quiet):
+    # a real SIGKILL of a pool worker: its chunks run again on a fresh pool, and the rows
+    # equal a serial sweep's, bit for bit
+    from _user_systems import loop_that_kills_its_first_worker
+
+    monkeypatch.setenv("ROVCTL_TEST_KILL_MARKER", str(tmp_path / "killed"))
+    monkeypatch.setenv("ROVCTL_TEST_MAIN_PID", str(os.getpid()))
+    kw = dict(vary={"plant.b": [1.8, 2.0, 2.2, 2.4]}, t_final=0.2, dt=1e-2, chunk_size=1)
+    pooled = rovctl.sweep(loop_that_kills_its_first_worker, executor="process", **kw)
+    assert (tmp_path / "killed").exists()
+    assert pooled.meta["pool_restarts"] == 1 and pooled.meta["retried_chunks"] >= 1
+    serial = rovctl.sweep(rovctl.blocks.thesis_loop("ntsmc1"), executor="serial", **kw)
+    assert serial.meta["pool_restarts"] == 0
+    for key, col in serial.metrics.items():
+        np.testing.assert_array_equal(pooled.metrics[key], col)
+
+
+def test_a_pool_that_keeps_losing_workers_is_an_infrastructure_error(tmp_path, monkeypatch):
+    from _user_systems import loop_that_kills_its_first_worker
+
+    from rovctl.cli import is_user_error
+    from rovctl.engine.sweeps import MAX_POOL_RESTARTS, WorkerLostError
+
+    monkeypatch.setenv("ROVCTL_TEST_KILL_MARKER", str(tmp_path / "killed"))
+    monkeypatch.setenv("ROVCTL_TEST_KILL_ALWAYS", "1")
+    monkeypatch.setenv("ROVCTL_TEST_MAIN_PID", str(os.getpid()))
+    kw = dict(vary={"plant.b": [1.8, 2.0]}, t_final=0.1, dt=1e-2, chunk_size=1)
+    with pytest.raises(WorkerLostError, match="lost a worker") as info:
+        rovctl.sweep(loop_that_kills_its_first_worker, executor="process", **kw)
+    assert info.value.restarts == MAX_POOL_RESTARTS
+    assert not is_user_error(info.value)  # the CLI: exit 1, not the usage exit 2

@@ -16,6 +16,7 @@ import os
 import pickle
 from collections.abc import Callable, Mapping, Sequence
 from concurrent.futures import Executor, ProcessPoolExecutor, as_completed
+from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass, field
 
 import control as ct
@@ -29,7 +30,14 @@ from ..core.records import MetricTable, RunTable
 from .batch import AUTO, BatchResult, check_settings, run_batch, warn_nonfinite
 from .plan import loop_plan
 
-__all__ = ["SweepResult", "check_picklable", "make_executor", "sweep"]
+__all__ = [
+    "MAX_POOL_RESTARTS",
+    "SweepResult",
+    "WorkerLostError",
+    "check_picklable",
+    "make_executor",
+    "sweep",
+]
 
 
 @dataclass
@@ -53,7 +61,9 @@ class SweepResult(RunTable):
     output_labels : list of str
         Names along the second axis of ``outputs``.
     meta : dict
-        The sweep's settings: loop, horizon, step, solver, seed and what was varied.
+        The sweep's settings: loop, horizon, step, solver, seed and what was varied;
+        ``pool_restarts`` and ``retried_chunks``: process pools replaced after a lost
+        worker and the chunks run again on them (0 when nothing was lost).
 
     Notes
     -----
@@ -430,7 +440,7 @@ def sweep(
         check_picklable(spec, pool)
         if callable(inputs):
             check_picklable(inputs, pool, "inputs")
-        results = _run_chunks(
+        results, retried = _run_chunks(
             tasks, settings, bounds, pool, progress_bar(progress, total, "sweep", "run")
         )
     finally:
@@ -445,6 +455,7 @@ def sweep(
             **{n: {"grid": v.tolist()} for n, v in grid},
             **{n: {"uniform": list(lh)} for n, lh in rand},
         },
+        **retried,
     }
     result = _assemble(cols, results, metrics_only, meta)
     warn_nonfinite(result.finite, result.nonfinite_time, "sweep", stacklevel=2)
@@ -498,26 +509,70 @@ def _split(plan, cols):
     return x0, params
 
 
-def _run_chunks(tasks, settings, bounds, pool, bar) -> list[BatchResult]:
-    """Run every chunk in-process or on the executor, in order of the rows."""
+MAX_POOL_RESTARTS = 3
+"""How many times a sweep replaces a process pool that lost a worker before it gives up."""
+
+
+class WorkerLostError(RuntimeError):
+    """A process pool kept losing workers: a failure of the machine, not of the input.
+
+    Attributes
+    ----------
+    restarts : int
+        Pools replaced before giving up.
+    """
+
+    def __init__(self, message: str, restarts: int) -> None:
+        super().__init__(message)
+        self.restarts = restarts
+
+
+def _run_chunks(tasks, settings, bounds, pool, bar) -> tuple[list[BatchResult], dict]:
+    """Run every chunk in-process or on the executor, in order of the rows.
+
+    A process pool that loses a worker (killed, out of memory) breaks with every chunk in
+    flight; the finished chunks are kept, the others run again on a fresh pool of the
+    same size, at most :data:`MAX_POOL_RESTARTS` times. Returns the results and what was
+    retried (``pool_restarts``, ``retried_chunks``).
+    """
     results: list[BatchResult | None] = [None] * len(tasks)
+    retry = {"pool_restarts": 0, "retried_chunks": 0}
+    own = None  # a replacement pool this function made (and shuts down)
     try:
         if pool is None:
             for i, task in enumerate(tasks):
                 results[i] = _run_chunk(*task, settings)
                 if bar is not None:
                     bar.update(bounds[i][1] - bounds[i][0])
-        else:
-            futures = {pool.submit(_run_chunk, *task, settings): i for i, task in enumerate(tasks)}
-            for fut in as_completed(futures):
-                i = futures[fut]
-                results[i] = fut.result()
-                if bar is not None:
-                    bar.update(bounds[i][1] - bounds[i][0])
+            return results, retry
+        while True:
+            todo = [i for i, r in enumerate(results) if r is None]
+            try:
+                futures = {pool.submit(_run_chunk, *tasks[i], settings): i for i in todo}
+                for fut in as_completed(futures):
+                    i = futures[fut]
+                    results[i] = fut.result()
+                    if bar is not None:
+                        bar.update(bounds[i][1] - bounds[i][0])
+                return results, retry
+            except BrokenProcessPool as exc:
+                lost = sum(r is None for r in results)
+                if retry["pool_restarts"] >= MAX_POOL_RESTARTS:
+                    raise WorkerLostError(
+                        f"the process pool lost a worker {retry['pool_restarts'] + 1} times "
+                        f"({lost} of {len(tasks)} chunks unfinished): {exc}",
+                        retry["pool_restarts"],
+                    ) from exc
+                retry["pool_restarts"] += 1
+                retry["retried_chunks"] += lost
+                if own is not None:
+                    own.shutdown(wait=False, cancel_futures=True)
+                own = pool = ProcessPoolExecutor(max_workers=min(os.cpu_count() or 1, lost))
     finally:
+        if own is not None:
+            own.shutdown()
         if bar is not None:
             bar.close()
-    return results
 
 
 def _is_dask(pool) -> bool:
