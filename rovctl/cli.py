@@ -20,7 +20,7 @@ import warnings
 from collections.abc import Sequence
 
 from .blocks.cases import THESIS_X0, design_loop
-from .blocks.controllers.catalog import DESIGN_NAMES
+from .blocks.controllers.catalog import DESIGN_NAMES, design_key
 from .core import validation as V
 from .core.records import jsonable
 from .core.validation import FeedthroughError, SimulationError
@@ -53,10 +53,6 @@ thesis's runs; baselines and digital measured with other work running):
                    a 20 % model error (not in all; about 4 min)
   digital          every design sampled at 1-50 ms, ideal, saturated, noisy, delayed
                    (not in all; about 11 min)"""
-
-
-def _design_name(text: str) -> str:
-    return text.lower().replace("-", "_")
 
 
 class _UsageError(Exception):
@@ -494,7 +490,7 @@ def _add_reproduce(sub) -> None:
 def _add_simulate(sub) -> None:
     """Add ``rovctl simulate`` to the subcommands."""
     s = sub.add_parser("simulate", help="simulate one design on the thesis case")
-    s.add_argument("design", type=_design_name, choices=DESIGN_NAMES)
+    s.add_argument("design", type=design_key, choices=DESIGN_NAMES)
     s.add_argument("--format", choices=("csv", "json"), default="csv")
     s.add_argument("--t-final", type=float, default=20.0, help="horizon, s (default 20)")
     s.add_argument("--dt", type=float, default=1e-3, help="step, s (default 1e-3)")
@@ -513,7 +509,7 @@ def _add_simulate(sub) -> None:
 def _add_sweep(sub) -> None:
     """Add ``rovctl sweep`` to the subcommands."""
     w = sub.add_parser("sweep", help="batch sweep of one design over initial states/parameters")
-    w.add_argument("design", type=_design_name, choices=DESIGN_NAMES)
+    w.add_argument("design", type=design_key, choices=DESIGN_NAMES)
     w.add_argument(
         "--vary",
         action="append",
@@ -539,7 +535,7 @@ def _add_sweep(sub) -> None:
 def _add_bounds(sub) -> None:
     """Add ``rovctl bounds`` to the subcommands."""
     b = sub.add_parser("bounds", help="every settling-time bound of one run beside its measure")
-    b.add_argument("design", type=_design_name, choices=DESIGN_NAMES)
+    b.add_argument("design", type=design_key, choices=DESIGN_NAMES)
     b.add_argument("--x0", help="initial theta,q (default 5,-2)")
     b.add_argument(
         "--param",
@@ -567,7 +563,7 @@ def _add_designs(sub) -> None:
 def _add_audit(sub) -> None:
     """Add ``rovctl audit`` to the subcommands."""
     a = sub.add_parser("audit", help="bounds vs measured settling over N random runs")
-    a.add_argument("design", type=_design_name, choices=AUDIT_DESIGNS)
+    a.add_argument("design", type=design_key, choices=AUDIT_DESIGNS)
     a.add_argument("--runs", type=int, required=True, help="number of runs N (>= 1)")
     a.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
     a.add_argument(
@@ -599,7 +595,7 @@ def _add_audit(sub) -> None:
 def _add_tune(sub) -> None:
     """Add ``rovctl tune`` to the subcommands."""
     t = sub.add_parser("tune", help="robust tuning: gains minimising a criterion over scenarios")
-    t.add_argument("design", type=_design_name, choices=DESIGN_NAMES)
+    t.add_argument("design", type=design_key, choices=DESIGN_NAMES)
     t.add_argument(
         "--vary",
         action="append",

@@ -108,7 +108,6 @@ def test_the_check_sees_an_upward_import(tmp_path):
 
 def test_top_level_api_is_curated():
     assert 30 <= len(rovctl.__all__) - 1 <= 40  # less __version__
-    assert sorted(rovctl.__all__) == sorted(n for n in dir(rovctl) if n in rovctl.__all__)
     for name in rovctl.__all__:
         assert hasattr(rovctl, name), name
 

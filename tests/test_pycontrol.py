@@ -69,3 +69,20 @@ def test_a_block_validates_on_python_controls_own_path():
             ct.input_output_response(
                 loop, [0.0, 0.01], np.zeros((2, 2)), params={"obs_kappa": -1.0}
             )
+
+
+def test_a_run_that_never_steps_is_recognised():
+    # x' = nan from the start: the first step fails, python-control cannot shape the response
+    sys_ = ct.nlsys(lambda t, x, u, p: [np.nan], None, states=1, outputs=1, inputs=0)
+    with pytest.raises(ValueError) as info:
+        ct.input_output_response(
+            sys_,
+            [0.0, 0.1],
+            0.0,
+            [1.0],
+            solve_ivp_method=rovctl.ODE4,
+            solve_ivp_kwargs={"dt": 0.1},
+            ignore_errors=True,
+        )
+    assert pycontrol.is_one_point_response_error(info.value)
+    assert not pycontrol.is_one_point_response_error(ValueError("another"))

@@ -60,9 +60,10 @@ def test_summary_is_a_whole_sentence(module, name):
     obj = importlib.import_module(module)
     for part in name.split("."):
         obj = getattr(obj, part)
-    doc = inspect.getdoc(obj) if not isinstance(obj, (int, float, str, tuple, dict)) else None
-    if not doc or isinstance(obj, (int, float, str, tuple, dict, frozenset)):
-        return  # data: autosummary shows its value's docstring from the source
+    if isinstance(obj, (int, float, str, tuple, dict, frozenset)):
+        return  # data: autosummary reads its docstring from the source, not from the value
+    doc = inspect.getdoc(obj)
+    assert doc, f"{module}.{name} has no docstring"
     summary = _summary(doc)
     assert not CUT.search(summary), f"summary cut at an abbreviation: {summary!r}"
     assert summary.count("(") == summary.count(")"), f"summary cut inside (): {summary!r}"

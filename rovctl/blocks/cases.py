@@ -19,7 +19,7 @@ import control as ct
 from ..core import validation as V
 from ..core.validation import TheoremConditionWarning
 from .block import Block, signal_names
-from .controllers.catalog import DESIGN_NAMES, controller_factories
+from .controllers.catalog import DESIGN_NAMES, controller_factories, design_key
 from .controllers.ntsmc import CONTROLLERS, controller
 from .loops import connect_by_name, output_feedback_loop, tracking_loop
 from .observers import super_twisting_conditions, super_twisting_observer, thesis_observer
@@ -148,7 +148,7 @@ def design_loop(design: str, **overrides) -> ct.InterconnectedSystem:
     >>> design_loop("ftsmc").name
     'tracking_loop'
     """
-    key = str(design).lower().replace("-", "_")
+    key = design_key(design)
     if key not in DESIGN_NAMES:
         raise ValueError(f"design must be one of {list(DESIGN_NAMES)}, got {design!r}")
     return case_loop(controller_factories()[key](**overrides))

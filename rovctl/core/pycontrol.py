@@ -27,6 +27,7 @@ __all__ = [
     "ParameterHook",
     "bind_parameters",
     "current_parameters",
+    "is_one_point_response_error",
     "output_value",
     "state_derivative",
 ]
@@ -128,3 +129,24 @@ def output_value(system: ct.NonlinearIOSystem, t: float, x, u) -> np.ndarray:
     numpy.ndarray, shape (noutputs,)
     """
     return system._out(t, x, u)
+
+
+def is_one_point_response_error(exc: BaseException) -> bool:
+    """Tell whether python-control failed to build the response of a run that never stepped.
+
+    With ``ignore_errors=True``, :func:`control.input_output_response` returns the steps
+    before a failed one; when the very first step fails (a state or signal non-finite
+    from the start), it cannot shape a response of one point and raises
+    ``ValueError("State vector is the wrong shape")`` instead (checked on 0.10.2).
+
+    Parameters
+    ----------
+    exc : BaseException
+        What :func:`control.input_output_response` raised.
+
+    Returns
+    -------
+    bool
+        True for that error.
+    """
+    return isinstance(exc, ValueError) and "State vector is the wrong shape" in str(exc)

@@ -311,9 +311,7 @@ def simulate(
             ignore_errors=True,
         )
     except ValueError as exc:
-        # python-control cannot build a response of the one point before a first step
-        # that failed (a non-finite state or signal at t = 0)
-        if "wrong shape" not in str(exc):
+        if not pycontrol.is_one_point_response_error(exc):
             raise
         raise SimulationError(_first_step_failure(run, plan, X0, ext, T), time=0.0) from exc
     if not resp.success:

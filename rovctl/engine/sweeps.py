@@ -23,7 +23,7 @@ import control as ct
 import numpy as np
 
 from ..blocks.cases import design_loop
-from ..blocks.controllers.catalog import DESIGN_NAMES
+from ..blocks.controllers.catalog import DESIGN_NAMES, design_key
 from ..core import validation as V
 from ..core.progress import progress_bar
 from ..core.records import MetricTable, RunTable
@@ -107,7 +107,7 @@ def _build_loop(loop_spec):
 def _check_spec(loop_spec):
 
     if isinstance(loop_spec, str):
-        key = loop_spec.lower().replace("-", "_")
+        key = design_key(loop_spec)
         if key not in DESIGN_NAMES:
             raise ValueError(
                 f"loop_spec must be a design name {list(DESIGN_NAMES)}, a loop, or a "

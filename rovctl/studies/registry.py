@@ -32,7 +32,7 @@ import control as ct
 
 from ..blocks.block import Block
 from ..blocks.cases import OBSERVER_TOL, case_loop, case_observer, observer_case_loop, thesis_loop
-from ..blocks.controllers.catalog import FINITE_TIME_EXPONENTS, controller_factories
+from ..blocks.controllers.catalog import FINITE_TIME_EXPONENTS, controller_factories, design_key
 from ..blocks.controllers.ntsmc import ControllerDesign
 from ..blocks.reference_systems import sig_half_system, super_twisting_error_system
 from ..core import validation as V
@@ -363,7 +363,7 @@ def audit_design(design: str) -> AuditDesign:
     """
     if not isinstance(design, str):
         raise TypeError(f"design must be a name or a loop, got {type(design).__name__}")
-    key = design.lower().replace("-", "_")
+    key = design_key(design)
     V.one_of("design", key, AUDIT_DESIGNS)
     return _cached_registry()[key]
 

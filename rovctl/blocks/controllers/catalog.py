@@ -13,7 +13,7 @@ from .fixed_time import ftsmc
 from .ism import toism
 from .ntsmc import controller
 
-__all__ = ["DESIGN_NAMES", "FINITE_TIME_EXPONENTS", "controller_factories"]
+__all__ = ["DESIGN_NAMES", "FINITE_TIME_EXPONENTS", "controller_factories", "design_key"]
 
 DESIGN_NAMES = ("ntsmc1", "ntsmc2", "antsmc1", "antsmc2", "ntsmc1_ft", "toism", "ftsmc")
 """Every controller design rovctl builds by name, in report order: the thesis's four,
@@ -46,3 +46,24 @@ def controller_factories() -> dict[str, Callable]:
     out["toism"] = toism
     out["ftsmc"] = ftsmc
     return out
+
+
+def design_key(name: str) -> str:
+    """Return a design's name as the lists hold it: lower case, ``-`` read as ``_``.
+
+    Parameters
+    ----------
+    name : str
+        A design name as a user writes it (``'NTSMC1'``, ``'ntsmc1-ft'``).
+
+    Returns
+    -------
+    str
+        The key (``'ntsmc1'``, ``'ntsmc1_ft'``); not checked against any list.
+
+    Examples
+    --------
+    >>> design_key("NTSMC1-FT")
+    'ntsmc1_ft'
+    """
+    return str(name).lower().replace("-", "_")

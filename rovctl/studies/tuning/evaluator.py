@@ -25,11 +25,13 @@ import numpy as np
 
 from ...analysis.bounds.controllers import controller_bounds
 from ...blocks.block import Block
+from ...blocks.cases import design_loop
+from ...blocks.controllers.catalog import design_key
 from ...blocks.controllers.ntsmc import CONTROLLERS, ControllerDesign
 from ...blocks.plants import rov_pitch_plant
 from ...core import validation as V
 from ...engine.batch import AUTO, check_settings, run_batch
-from ..registry import CATALOG, CONTROLLER_RANGES, audit_design
+from ..registry import CATALOG, CONTROLLER_RANGES
 
 __all__ = [
     "BOUND_KEYS",
@@ -46,7 +48,6 @@ __all__ = [
     "check_spec",
     "check_vary",
     "default_value",
-    "design_loop",
     "draw",
     "loop_of",
     "mismatch_ranges",
@@ -278,13 +279,6 @@ def _controller_names() -> tuple[str, ...]:
     return tuple(e["name"] for e in CATALOG)
 
 
-def design_loop(name: str) -> ct.NonlinearIOSystem:
-    """Return the thesis case around a catalog design (theorem warnings off)."""
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", V.TheoremConditionWarning)
-        return audit_design(name).build()
-
-
 # Loops built from a design name or a factory, by spec, so that a worker process builds
 # each once per tuning, not once per generation; the least recently used goes first.
 _BUILT: OrderedDict = OrderedDict()
@@ -320,7 +314,7 @@ def loop_of(spec):
 def check_spec(loop_or_design):
     """Return a design name (lower case), a loop or a loop factory; refuse the rest."""
     if isinstance(loop_or_design, str):
-        key = loop_or_design.lower().replace("-", "_")
+        key = design_key(loop_or_design)
         V.one_of("loop_or_design", key, _controller_names())
         return key
     if isinstance(loop_or_design, ct.InputOutputSystem):

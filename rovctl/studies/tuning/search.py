@@ -53,7 +53,6 @@ from .evaluator import (
     check_spec,
     check_vary,
     default_value,
-    design_loop,
     draw,
     loop_of,
     mismatch_ranges,
@@ -574,7 +573,7 @@ def evaluate_gains(
         raise ValueError(f"gains: every dict must name the same parameters, got {rows!r}")
     X = np.array([[V.finite(f"gains[{k!r}]", g[k]) for k in names] for g in rows])
     spec = check_spec(loop_or_design)
-    loop = loop_of(spec) if not isinstance(spec, str) else design_loop(spec)
+    loop = loop_of(spec)
     plan = loop_plan(loop)
     plan.require_order("evaluate_gains")
     for i, k in enumerate(names):
@@ -758,7 +757,7 @@ def _settings_meta(st, tol, ranges, fixed) -> dict:
 def _problem(loop_or_design, vary):
     """Return the spec, its loop, the loop's plan and the checked search ranges."""
     spec = check_spec(loop_or_design)
-    loop = loop_of(spec) if not isinstance(spec, str) else design_loop(spec)
+    loop = loop_of(spec)
     plan = loop_plan(loop)
     plan.require_order("tune")
     return spec, loop, plan, check_vary(plan, vary)
