@@ -17,7 +17,7 @@ def test_continuous_ntsmc1_is_table_5_1_and_no_mismatch_is_the_matched_run(quiet
         assert row["continuous"][crit] == pytest.approx(printed, rel=1e-4)
     # with a zero model error the "mismatch" runs are the matched run itself
     m = dict(row["mismatch"])
-    assert m.pop("sign") in (1.0, -1.0)
+    assert m.pop("sign") == 1.0
     assert m == row["continuous"]
     # sampled at 10 ms the criteria move a little, the control's variation falls
     assert row["sampled"]["IAE_e1"] == pytest.approx(row["continuous"]["IAE_e1"], rel=0.01)

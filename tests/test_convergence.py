@@ -65,9 +65,11 @@ def test_polynomial_cubic():
 
 
 def test_polynomial_terminal_term():
-    # x' = -0.6 sig^(9/7)(x): |x| ~ t^(-7/2), the slow motion of eq. 3.14 near zero
-    t, y = _rk4(lambda t, x: -0.6 * np.abs(x) ** (9 / 7) * np.sign(x), 4.0, 2000.0, 0.05)
-    r = classify_convergence(t, y[0])
+    # x' = -0.6 sig^(9/7)(x): |x| ~ t^(-7/2), the slow motion of eq. 3.14 near zero.
+    # Its closed form from x0 = 4 (separation of variables): x^(-2/7) = 4^(-2/7) + 0.6 (2/7) t
+    t = fixed_grid(0.0, 2000.0, 0.05)
+    y = (4.0 ** (-2 / 7) + 0.6 * (2 / 7) * t) ** (-7 / 2)
+    r = classify_convergence(t, y)
     assert r.kind == "polynomial" and r.exponent == pytest.approx(3.5, rel=1e-3)
 
 

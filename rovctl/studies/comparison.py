@@ -11,7 +11,7 @@ thesis case
   (NTSMC2, ANTSMC2) are left out: a sampled controller cannot read it;
 - ``mismatch``: the controller's model ``a1_hat``, ``a2_hat``, ``b_hat`` all 20 % above,
   then all 20 % below the plant's; the worse of the two runs (by IAE of e1) is reported,
-  with its sign.
+  with its sign (with ``mismatch=0`` the two are the same model, run once, sign +1).
 
 Each run gives Table 5.1's criteria (IAE and ITAE of e1 and e2, ISV), the total variation
 of u per second (the chattering index) and the settling time of e1 into 1e-2 rad.
@@ -151,7 +151,8 @@ def compare_designs(
                 )
                 row["sampled"] = _metrics(simulate(loop, t_final), Ts)
             worst = None
-            for sign in (1.0, -1.0):
+            # with no model error both signs give the plant's own model: one run
+            for sign in (1.0, -1.0) if mismatch else (1.0,):
                 model = {k: v * (1.0 + sign * mismatch) for k, v in _MODEL.items()}
                 m = _metrics(simulate(case_loop(make(**model)), t_final), 1e-3)
                 bad = not math.isfinite(m["IAE_e1"])
