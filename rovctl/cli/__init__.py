@@ -28,7 +28,7 @@ from ..core.validation import FeedthroughError, SimulationError
 from ..engine.cost import MAX_ESTIMATED_SECONDS
 from ..engine.simulation import simulate
 from ..engine.sweeps import sweep
-from ..studies import comparison, digital, observer, thesis
+from ..studies import bluerov2, comparison, digital, observer, thesis
 from ..studies.audits.compare import (
     AUDIT_DESIGNS,
     audit,
@@ -41,7 +41,7 @@ from ..studies.tuning.search import mismatch_ranges, tune
 from .formats import format_observer, format_output_feedback, format_table_5_1
 
 REPRODUCTIONS = ("table-5.1", "observer", "output-feedback")
-STUDIES = ("baselines", "digital")
+STUDIES = ("baselines", "digital", "bluerov2")
 """Studies beyond the thesis ``rovctl reproduce`` runs by name only (not in 'all')."""
 
 REPRODUCE_HELP = """\
@@ -55,7 +55,10 @@ thesis's runs; baselines and digital measured with other work running):
   baselines        every design and the baselines continuous, sampled at 10 ms and with
                    a 20 % model error (not in all; about 4 min)
   digital          every design sampled at 1-50 ms, ideal, saturated, noisy, delayed
-                   (not in all; about 11 min)"""
+                   (not in all; about 11 min)
+  bluerov2         the 6-DOF BlueROV2 Heavy: every design at 50 Hz with the T200 limits,
+                   a one-sample delay and a current, five scenarios, healthy and with a
+                   failed thruster (not in all; about MIN min)"""
 
 
 class _UsageError(Exception):
@@ -153,6 +156,15 @@ def _cmd_reproduce(args) -> int:
                 from ..studies.plotting import plot_digital, save_figures
 
                 paths = save_figures(plot_digital(results), args.plots)
+                texts.append("\n".join(f"wrote {p}" for p in paths))
+        if name == "bluerov2":
+            results = bluerov2.reproduce_bluerov2(progress=progress)
+            payload[name] = jsonable({k: v for k, v in results.items() if k != "series"})
+            texts.append(bluerov2.format_bluerov2(results))
+            if args.plots:
+                from ..studies.plotting import plot_bluerov2, save_figures
+
+                paths = save_figures(plot_bluerov2(results), args.plots)
                 texts.append("\n".join(f"wrote {p}" for p in paths))
         if name == "observer":
             results = observer.reproduce_observer(progress=progress)

@@ -20,6 +20,7 @@ __all__ = [
     "FIGURES_5_1_TO_5_5",
     "FIGURES_5_9_5_10",
     "plot_audit",
+    "plot_bluerov2",
     "plot_digital",
     "plot_figures_5_1_to_5_5",
     "plot_figures_5_9_5_10",
@@ -424,6 +425,96 @@ def plot_tuning(result) -> dict[str, Figure]:
         twin.semilogy(*zip(*viol, strict=True), "s-", ms=3, lw=1.0, color="C3")
         twin.set_ylabel("least total violation", color="C3")
     return {"tuning_convergence": fig}
+
+
+_DOF_LABELS = ("x [m]", "y [m]", "z [m]", "roll [deg]", "pitch [deg]", "yaw [deg]")
+
+
+def plot_bluerov2(
+    result: Mapping,
+    *,
+    scenarios: tuple[str, ...] | None = None,
+    variants: tuple[str, ...] | None = None,
+) -> dict[str, Figure]:
+    """Draw the BlueROV2 study: the 3-D paths, the per-DOF errors, the thruster forces.
+
+    Parameters
+    ----------
+    result : dict
+        The result of :func:`rovctl.studies.bluerov2.reproduce_bluerov2` with its
+        ``"series"``.
+    scenarios, variants : tuple of str, optional
+        Which of the result's scenarios and variants; default all.
+
+    Returns
+    -------
+    dict of str to matplotlib.figure.Figure
+        Per variant and scenario: ``bluerov2_<variant>_<scenario>_path`` (the vehicle's
+        path of every design in 3-D, NED with depth down, and the reference dashed),
+        ``..._errors`` (:math:`e = \\eta - \\eta_d` per DOF against time, angles in
+        degrees) and ``..._thrusters`` (the eight thrusters' forces, one panel each, every
+        design; the limits dotted).
+
+    Raises
+    ------
+    ValueError
+        If the result holds no time series (``keep_series=False``).
+    """
+    series = result.get("series")
+    if not series:
+        raise ValueError("the result holds no time series: run with keep_series=True")
+    f_max = result["settings"]["f_max"]
+    figs: dict[str, Figure] = {}
+    for v, by_scenario in series.items():
+        if variants is not None and v not in variants:
+            continue
+        for s, by_design in by_scenario.items():
+            if (scenarios is not None and s not in scenarios) or not by_design:
+                continue
+            key = f"bluerov2_{v}_{s}"
+            title = f"{s} ({v})"
+            fig = Figure(figsize=(6.5, 5.5), layout="constrained")
+            ax = fig.add_subplot(projection="3d")
+            first = next(iter(by_design.values()))
+            for d, rec in by_design.items():
+                ax.plot(rec["eta"][0], rec["eta"][1], rec["eta"][2], lw=1.0, label=d)
+            ref = first["eta_d"]
+            ax.plot(ref[0], ref[1], ref[2], "k--", lw=0.9, label="reference")
+            ax.set(xlabel="x (north) [m]", ylabel="y (east) [m]", zlabel="z (down) [m]")
+            ax.invert_zaxis()
+            ax.set_title(f"BlueROV2 Heavy path: {title}")
+            ax.legend(fontsize=7)
+            figs[f"{key}_path"] = fig
+            fig = Figure(figsize=(9.0, 6.0), layout="constrained")
+            axes = fig.subplots(3, 2, sharex=True).T.reshape(-1)
+            for d, rec in by_design.items():
+                e = rec["eta"] - rec["eta_d"]
+                for i, a in enumerate(axes):
+                    a.plot(rec["time"], e[i] if i < 3 else np.degrees(e[i]), lw=0.8, label=d)
+            for i, a in enumerate(axes):
+                a.set_ylabel(f"e {_DOF_LABELS[i]}")
+                a.grid(True, alpha=0.3)
+            for a in (axes[2], axes[5]):
+                a.set_xlabel("t [s]")
+            axes[0].legend(fontsize=7, ncol=2)
+            fig.suptitle(f"Tracking errors per DOF: {title}")
+            figs[f"{key}_errors"] = fig
+            fig = Figure(figsize=(9.0, 7.0), layout="constrained")
+            axes = fig.subplots(4, 2, sharex=True, sharey=True).T.reshape(-1)
+            for d, rec in by_design.items():
+                for i, a in enumerate(axes[: rec["f"].shape[0]]):
+                    a.plot(rec["time"], rec["f"][i], lw=0.6, label=d)
+            for i, a in enumerate(axes):
+                a.axhline(f_max, color="k", ls=":", lw=0.7)
+                a.axhline(-f_max, color="k", ls=":", lw=0.7)
+                a.set_ylabel(f"f{i + 1} [N]")
+                a.grid(True, alpha=0.3)
+            for a in (axes[3], axes[7]):
+                a.set_xlabel("t [s]")
+            axes[0].legend(fontsize=6, ncol=2)
+            fig.suptitle(f"Thruster forces (T1-T4 horizontal, T5-T8 vertical): {title}")
+            figs[f"{key}_thrusters"] = fig
+    return figs
 
 
 def save_figures(figures: Mapping[str, Figure], directory: str | Path) -> list[Path]:
