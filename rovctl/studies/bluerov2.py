@@ -98,6 +98,7 @@ __all__ = [
     "VARIANTS",
     "format_bluerov2",
     "reproduce_bluerov2",
+    "run_metrics",
     "sampled_vehicle_loop",
     "scenario_setup",
 ]
@@ -176,9 +177,7 @@ def scenario_setup(scenario: str) -> tuple:
     if scenario in _POSE_X0:
         return vehicle_reference(), list(_POSE_X0[scenario]) + [0.0] * 6, None
     path = helix() if scenario == "helix" else lawnmower()
-    ref = vehicle_reference(
-        trajectory=path.pose, rate=path.rate, acceleration=path.acceleration
-    )
+    ref = vehicle_reference(trajectory=path.pose, rate=path.rate, acceleration=path.acceleration)
     return ref, path.initial_state(), path
 
 
@@ -431,7 +430,11 @@ def reproduce_bluerov2(
                         sig = {name: res.signal(name)[i] for name in kept}
                         rec = _series(res.time, sig, alloc.matrix.shape[1])
                         runs[v][s][d] = run_metrics(
-                            rec["time"], rec["eta"], rec["eta_d"], rec["f"], rec["f_c"],
+                            rec["time"],
+                            rec["eta"],
+                            rec["eta_d"],
+                            rec["f"],
+                            rec["f_c"],
                             alloc.f_max,
                         )
                         if keep_series:
@@ -504,7 +507,7 @@ def format_bluerov2(result: Mapping) -> str:
     """
     st = result["settings"]
     dofs = "".join(f"{c:>9}" for c in COORDINATES)
-    head = f"{'':<9}{'IAE':<54}{'RMS':<54}"
+    head = f"{'':<9}{'IAE':<54}RMS"
     cols = f"{'design':<9}{dofs}{dofs}{'settle':>8}{'E [Ns]':>9}{'sat':>7}{'peak':>7}"
     lines = []
     for v, by_scenario in result["runs"].items():
@@ -513,7 +516,8 @@ def format_bluerov2(result: Mapping) -> str:
         lost = f", lost DOFs: {', '.join(a['lost_dofs'])}" if a["lost_dofs"] else ""
         for s, by_design in by_scenario.items():
             sc = st["scenarios"][s]
-            lines += [f"{s} ({v}: {what}, rank {a['rank']}{lost}; {sc['t_final']:g} s):", head, cols]
+            title = f"{s} ({v}: {what}, rank {a['rank']}{lost}; {sc['t_final']:g} s):"
+            lines += [title, head, cols]
             for d, r in by_design.items():
                 iae = "".join(f"{_cell(r['IAE'][c], 3):>9}" for c in COORDINATES)
                 rms = "".join(f"{_cell(r['RMS'][c], 3):>9}" for c in COORDINATES)
@@ -538,7 +542,7 @@ def format_bluerov2(result: Mapping) -> str:
 
 
 def _never(v):
-    """A settling time read back from JSON: null is not settled."""
+    """Return a settling time read back from JSON as a number (null: not settled)."""
     return math.inf if v is None else v
 
 

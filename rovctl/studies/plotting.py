@@ -436,7 +436,7 @@ def plot_bluerov2(
     scenarios: tuple[str, ...] | None = None,
     variants: tuple[str, ...] | None = None,
 ) -> dict[str, Figure]:
-    """Draw the BlueROV2 study: the 3-D paths, the per-DOF errors, the thruster forces.
+    r"""Draw the BlueROV2 study: the 3-D paths, the per-DOF errors, the thruster forces.
 
     Parameters
     ----------
@@ -451,7 +451,7 @@ def plot_bluerov2(
     dict of str to matplotlib.figure.Figure
         Per variant and scenario: ``bluerov2_<variant>_<scenario>_path`` (the vehicle's
         path of every design in 3-D, NED with depth down, and the reference dashed),
-        ``..._errors`` (:math:`e = \\eta - \\eta_d` per DOF against time, angles in
+        ``..._errors`` (:math:`e = \eta - \eta_d` per DOF against time, angles in
         degrees) and ``..._thrusters`` (the eight thrusters' forces, one panel each, every
         design; the limits dotted).
 

@@ -140,7 +140,7 @@ def helix(radius: float = 2.0, period: float = 60.0, depth: float = 1.0) -> Vehi
 
 
 def _cyc(s):
-    """The cycloidal profile c(s) and its first two derivatives (module text)."""
+    """Return the cycloidal profile c(s) and its first two derivatives (module text)."""
     return (
         s - np.sin(_TWO_PI * s) / _TWO_PI,
         1 - np.cos(_TWO_PI * s),
