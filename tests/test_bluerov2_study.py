@@ -133,6 +133,23 @@ def test_bad_input():
         sampled_vehicle_loop(vehicle_controller("lqr"), current=(0.1, 0.0))
 
 
+def test_cli_wiring_json(failed_run, monkeypatch, capsys):
+    import rovctl.studies.bluerov2 as B
+
+    monkeypatch.setattr(B, "reproduce_bluerov2", lambda progress=None: failed_run)
+    # the figures are drawn by the gallery example (tests/test_examples.py), not here
+    assert main(["reproduce", "bluerov2", "--format", "json", "--quiet"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert set(data) == {"settings", "allocation", "runs", "seconds"}  # no time series
+    assert data["runs"]["failed"]["station"]["lqr"]["peak"] > 0
+
+
+def test_cli_bad_format_one_line_exit_2(capsys):
+    assert main(["reproduce", "bluerov2", "--format", "xml"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "invalid choice" in err[0]
+
+
 def test_cli_refuses_a_plots_file(tmp_path, capsys):
     path = tmp_path / "file"
     path.write_text("")
