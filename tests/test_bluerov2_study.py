@@ -115,12 +115,12 @@ def test_hover_thrust_is_the_net_weight():
     net = 13.5 * 9.82 - 1000.0 * 9.82 * 0.0134  # W - B, N
     loop = sampled_vehicle_loop(vehicle_controller("lqr"), current=(0.0, 0.0, 0.0))
     x0 = {f"world_thrusters_f{i}": net / 4 for i in range(5, 9)} | {"delay_Z_z1": -net}
-    res = simulate_batch(loop, 0.5, x0=x0, outputs=[f"f{i}" for i in range(1, 9)], progress=False)
+    res = simulate_batch(loop, 0.3, x0=x0, outputs=[f"f{i}" for i in range(1, 9)], progress=False)
     f = res.outputs[0]
     assert np.allclose(f[4:], net / 4, rtol=1e-9) and np.allclose(f[:4], 0.0, atol=1e-9)
     zeros = np.zeros((6, f.shape[1]))
     m = run_metrics(res.time, zeros, zeros, f, f, np.full(8, T200_REVERSE_N))
-    assert m["energy"] == pytest.approx(net * 0.5, rel=1e-9)  # E = int sum |f| dt
+    assert m["energy"] == pytest.approx(net * 0.3, rel=1e-9)  # E = int sum |f| dt
     assert m["saturated"] == 0.0 and m["peak"] == pytest.approx(net / 4, rel=1e-9)
 
 
