@@ -99,6 +99,18 @@ def test_sampling_delay_and_saturated_share(failed_run):
     assert r["peak"] == np.max(np.abs(rec["f"]))
 
 
+def test_reallocation_inside_the_box_gives_the_same_motion():
+    # a wrench the seven remaining thrusters can give within their limits is reproduced
+    # exactly (B_h B_h^+ = I on rank 6), so an unsaturated run moves as the healthy one
+    r = reproduce_bluerov2(["lqr"], ["heading_step"], horizon=0.4)
+    healthy, failed = (r["series"][v]["heading_step"]["lqr"] for v in ("healthy", "failed"))
+    assert r["runs"]["healthy"]["heading_step"]["lqr"]["saturated"] == 0.0
+    assert r["runs"]["failed"]["heading_step"]["lqr"]["saturated"] == 0.0
+    assert np.max(np.abs(failed["eta"] - healthy["eta"])) < 1e-9
+    assert np.all(failed["f"][0] == 0.0) and np.max(np.abs(healthy["f"][0])) > 1.0
+    assert np.max(np.abs(failed["f"] - healthy["f"])) > 1.0  # the others take T1's share
+
+
 def test_json_round_trip(failed_run):
     data = jsonable({k: v for k, v in failed_run.items() if k != "series"})
     back = json.loads(json.dumps(data))

@@ -58,7 +58,8 @@ thesis's runs; baselines and digital measured with other work running):
                    (not in all; about 11 min)
   bluerov2         the 6-DOF BlueROV2 Heavy: every design at 50 Hz with the T200 limits,
                    a one-sample delay and a current, five scenarios, healthy and with a
-                   failed thruster (not in all; about MIN min)"""
+                   failed thruster (not in all; 13 min of CPU, 26 min
+                   measured with other work running)"""
 
 
 class _UsageError(Exception):
