@@ -7,7 +7,7 @@ study's helix (radius 2 m, one turn in 60 s, 1 m of depth) in a current of 0.14 
 that the controller's model does not know. The controller runs at 50 Hz (zero-order
 hold, one sample of computation delay), its wrench allocated to the thrusters within
 their limits; the vehicle and the thruster lag are integrated between samples
-(:func:`rovctl.studies.bluerov2.sampled_vehicle_loop`).
+(:func:`rovctl.studies.sampled_vehicle_loop`).
 
 To keep the gallery quick this runs two designs, LQR feedback linearisation and the
 model-free PID per DOF, over the first 5 s only; ``rovctl reproduce bluerov2`` runs every

@@ -1,9 +1,9 @@
 r"""The 6-DOF BlueROV2 Heavy as a computer flies it: every design, sampled, limited, delayed.
 
-:func:`reproduce_bluerov2` (``rovctl reproduce bluerov2``) runs each design of
+:func:`rovctl.studies.reproduce_bluerov2` (``rovctl reproduce bluerov2``) runs each design of
 :data:`rovctl.blocks.vehicles.VEHICLE_DESIGNS` (computed torque with the controller's own
 model, then the design per DOF, :func:`rovctl.blocks.vehicles.vehicle_controller` with its
-default gains) in the sampled loop of :func:`sampled_vehicle_loop`:
+default gains) in the sampled loop of :func:`rovctl.studies.sampled_vehicle_loop`:
 
 - the controller discretized at :data:`TS` = 20 ms (50 Hz; its states advanced by forward
   Euler once per sample, its outputs held: zero-order hold), :func:`rovctl.discretize`;
@@ -22,9 +22,9 @@ default gains) in the sampled loop of :func:`sampled_vehicle_loop`:
 The scenarios (:data:`SCENARIOS`): station keeping from the issue's offset, a depth step,
 a heading step (the three hold the origin from an initial pose: a step to a target is the
 response from the old pose, and the model does not depend on position), a helix
-(:func:`rovctl.studies.vehicle_paths.helix`: radius 2 m, one turn in 60 s, 1 m of depth,
+(:func:`rovctl.studies.helix`: radius 2 m, one turn in 60 s, 1 m of depth,
 the vehicle starting on it at its velocity) and a lawnmower survey at 0.3 m/s
-(:func:`rovctl.studies.vehicle_paths.lawnmower`, from rest). Each runs healthy and with
+(:func:`rovctl.studies.lawnmower`, from rest). Each runs healthy and with
 thruster :data:`FAILED_THRUSTER` failed (its force zero in the vehicle, ``eff_1 = 0``,
 and the others reallocated, ``ThrusterAllocation(failed=...)``).
 
@@ -491,12 +491,12 @@ def _series(time, sig: Mapping, n: int) -> dict:
 
 
 def format_bluerov2(result: Mapping) -> str:
-    """Return :func:`reproduce_bluerov2`'s result as text tables.
+    """Return :func:`rovctl.studies.reproduce_bluerov2`'s result as text tables.
 
     Parameters
     ----------
     result : dict
-        As returned by :func:`reproduce_bluerov2` (or its JSON, read back).
+        As returned by :func:`rovctl.studies.reproduce_bluerov2` (or its JSON, read back).
 
     Returns
     -------

@@ -441,7 +441,7 @@ def plot_bluerov2(
     Parameters
     ----------
     result : dict
-        The result of :func:`rovctl.studies.bluerov2.reproduce_bluerov2` with its
+        The result of :func:`rovctl.studies.reproduce_bluerov2` with its
         ``"series"``.
     scenarios, variants : tuple of str, optional
         Which of the result's scenarios and variants; default all.

@@ -6,13 +6,13 @@ hand, so :func:`rovctl.blocks.vehicles.vehicle_reference` gets exact
 :math:`\dot\eta_d, \ddot\eta_d` (no finite differences). The functions take a time or an
 array of times.
 
-- :func:`helix`: a circle of radius :math:`R` traversed once in :math:`T`, descending
-  :math:`h` meanwhile, heading along the horizontal tangent:
+- :func:`rovctl.studies.helix`: a circle of radius :math:`R` traversed once in
+  :math:`T`, descending :math:`h` meanwhile, heading along the horizontal tangent:
   :math:`x_d = R\sin\omega t`, :math:`y_d = R(1 - \cos\omega t)`, :math:`z_d = ht/T`,
   :math:`\psi_d = \omega t`, :math:`\omega = 2\pi/T` (horizontal speed :math:`R\omega`).
-- :func:`lawnmower`: a survey of parallel legs along north at speed :math:`V`, joined by
-  turns, every piece twice continuously differentiable (position, velocity and
-  acceleration continuous at the joints):
+- :func:`rovctl.studies.lawnmower`: a survey of parallel legs along north at speed
+  :math:`V`, joined by turns, every piece twice continuously differentiable (position,
+  velocity and acceleration continuous at the joints):
 
   * a start from rest, :math:`\dot x_d = V c(\tau/T_r)` with the cycloidal profile
     :math:`c(s) = s - \sin(2\pi s)/(2\pi)` (:math:`c' = 1 - \cos 2\pi s` vanishes at both
