@@ -32,9 +32,10 @@ import control as ct
 import numpy as np
 
 from ..core import validation as V
+from ..core.config import resolve_backend
 from ..core.progress import progress_bar
 from ..core.records import RunTable
-from .compiled import check_backend, run_if_compiled
+from .compiled import run_if_compiled
 from .cost import CostGuard, check_max_seconds
 from .grid import FixedGrid
 from .inputs import ExternalInputs
@@ -369,7 +370,7 @@ def run_batch(
     rates=(),
     guard: CostGuard | None = None,
     at_settle=None,
-    backend="numpy",
+    backend=None,
 ) -> BatchResult:
     """Run :func:`simulate_batch` with optional validation (sweeps validate once, up front).
 
@@ -390,15 +391,15 @@ def run_batch(
     guard : CostGuard, optional
         Times the first steps, estimates the job's wall time and refuses it past its
         limit (:mod:`rovctl.engine.cost`); None: no estimate.
-    backend : {'numpy', 'jax', 'auto'}, default 'numpy'
-        As in :func:`simulate_batch`.
+    backend : {'numpy', 'jax', 'auto'}, optional
+        As in :func:`simulate_batch` (None: the configured default).
 
     Returns
     -------
     BatchResult
         The result (no non-finite warning is issued here).
     """
-    check_backend(backend)
+    backend = resolve_backend(backend)
     plan = loop_plan(loop)
     blk_params, plengths, per_run = plan.resolve_params(params, batch=True, validate=validate)
     plan.refresh(blk_params, per_run)
@@ -435,7 +436,7 @@ def run_batch(
     T = grid.array() if needs_array else None
     ext = ExternalInputs(plan.input_labels, inputs, T)
     done = run_if_compiled(
-        backend, plan, blk_params, per_run, X0, st, ext, rates, where, at_settle
+        backend, plan, blk_params, per_run, X0, st, ext, rates, where, at_settle, guard
     )
     if done is not None:
         return _result(plan, st, rates, *done)
@@ -522,7 +523,7 @@ def simulate_batch(
     progress: bool | None = None,
     max_seconds: float | None = None,
     at_settle: Mapping[str, Sequence[str]] | None = None,
-    backend: str = "numpy",
+    backend: str | None = None,
 ) -> BatchResult:
     r"""Simulate a batch of runs of a loop at once.
 
@@ -602,19 +603,24 @@ def simulate_batch(
         :data:`rovctl.engine.cost.MAX_ESTIMATED_SECONDS` (one hour). The estimate is the
         time of this run's first steps (from the second, for at least 25 ms)
         extrapolated to its horizon (:mod:`rovctl.engine.cost`): a longer job is refused
-        after those steps.
+        after those steps. On the compiled engine: its compile time plus the step time of
+        a short compiled pilot, taken only when the job is not obviously short
+        (:func:`rovctl.engine.compiled.check_cost`); a longer job is refused before it runs.
     at_settle : dict of str to sequence of str, optional
         ``{settling signal: signals}``: the signals' values at that signal's settling
         time, read on the full grid (the settling sample itself, not an interpolation
         of a decimated series); metrics ``<signal>_at_settle_<settling signal>``, NaN
         when it has not settled. Each key must be a key of `settling`.
-    backend : {'numpy', 'jax', 'auto'}, default 'numpy'
+    backend : {'numpy', 'jax', 'auto'}, optional
         The engine: ``'numpy'`` (every loop), ``'jax'`` (the compiled engine of
         :mod:`rovctl.engine.compiled`, the same numbers to 1e-9: a loop of rovctl blocks,
         continuous time, inputs that are numbers or arrays on the grid; needs the
         optional extra, ``pip install 'rovctl[jax]'``) or ``'auto'`` (compiled when JAX
         is installed and the loop compiles, else NumPy with a
-        :class:`rovctl.core.BackendFallbackWarning` saying why). See the docs'
+        :class:`rovctl.core.BackendFallbackWarning` saying why; without JAX, said once
+        per process). Default None: the configured default,
+        ``rovctl.config.defaults['backend']`` (:func:`rovctl.set_defaults`, the
+        environment variable ``ROVCTL_BACKEND``), ``'auto'`` unless set. See the docs'
         performance page.
 
     Returns
@@ -648,7 +654,8 @@ def simulate_batch(
     PerRunFallbackWarning
         For a system whose functions do not broadcast over the batch axis.
     BackendFallbackWarning
-        With ``backend='auto'``, once, when the loop runs on the NumPy engine.
+        With ``backend='auto'``, once, when the loop runs on the NumPy engine (for want
+        of JAX: once per process).
 
     Examples
     --------

@@ -42,19 +42,24 @@ engine with one :class:`rovctl.core.BackendFallbackWarning`.
 from __future__ import annotations
 
 import contextlib
+import dataclasses
 import os
 import threading
 import warnings
 from collections.abc import Sequence
 from concurrent.futures import ThreadPoolExecutor
+from time import perf_counter
 
 import numpy as np
 
 from ..core import validation as V
 from ..core.backend import JAX_EXTRA, jax_available, jax_namespace, load_jax
+from ..core.config import BACKENDS, check_backend, resolve_backend
 from ..core.measures import error_integrands, increment_measures, outside_band, running_peak
 from ..core.validation import BackendFallbackWarning
+from .cost import COMPILE_SECONDS_MAX, COMPILED_PILOT_RUN_STEPS, PilotDone, obviously_short
 from .evaluation import evaluator
+from .grid import FixedGrid
 from .inputs import ExternalInputs, grid_value
 from .plan import LoopPlan
 from .recorder import Recorder
@@ -71,35 +76,9 @@ __all__ = [
     "x64_scope",
 ]
 
-BACKENDS = ("numpy", "jax", "auto")
-"""The engines of :func:`rovctl.simulate_batch`: NumPy, compiled (JAX), or compiled if it can."""
-
 
 class CompileError(ValueError):
     """A loop cannot run on the compiled engine; the message names the block and why."""
-
-
-def check_backend(backend: str) -> str:
-    """Check a ``backend`` argument.
-
-    Parameters
-    ----------
-    backend : str
-        One of :data:`BACKENDS`.
-
-    Returns
-    -------
-    str
-        The backend.
-
-    Raises
-    ------
-    ValueError
-        For any other value, naming the allowed ones.
-    """
-    if not isinstance(backend, str) or backend not in BACKENDS:
-        raise ValueError(f"backend must be one of {list(BACKENDS)}, got {backend!r}")
-    return backend
 
 
 _LOCK = threading.Lock()
@@ -184,13 +163,14 @@ def compile_obstacle(
     return None
 
 
-def _choose(backend: str, plan, ext, rates, where: str, at_settle=None) -> bool:
+def _choose(backend: str | None, plan, ext, rates, where: str, at_settle=None) -> bool:
     """Return whether to run compiled; raise or warn (once) when the loop cannot be.
 
     Parameters
     ----------
-    backend : str
-        One of :data:`BACKENDS` (checked).
+    backend : str or None
+        One of :data:`BACKENDS` (checked); None: the configured default
+        (:func:`rovctl.core.config.default_backend`).
     plan : rovctl.engine.plan.LoopPlan
         The loop's plan.
     ext : rovctl.engine.inputs.ExternalInputs
@@ -217,21 +197,45 @@ def _choose(backend: str, plan, ext, rates, where: str, at_settle=None) -> bool:
     Warns
     -----
     BackendFallbackWarning
-        For ``'auto'`` and a loop that cannot be compiled, or without JAX.
+        For ``'auto'`` and a loop that cannot be compiled (each call); without JAX, once
+        per process (:func:`_fallback_no_jax`).
     """
-    backend = check_backend(backend)
+    backend = resolve_backend(backend)
     if backend == "numpy":
         return False
     if not jax_available():
         if backend == "jax":
             load_jax()  # raises, naming the extra
-        return _fallback(where, f"JAX is not installed ({JAX_EXTRA})")
+        return _fallback_no_jax(where)
     why = compile_obstacle(plan, ext, rates, at_settle)
     if why is None:
         return True
     if backend == "jax":
         raise CompileError(f"{where}: backend='jax': {why}")
     return _fallback(where, why)
+
+
+def engine_for(backend: str | None, plan, ext, where: str, rates=(), at_settle=None) -> str:
+    """Return the backend a job's batches are to run with, the choice made once, here.
+
+    A job of many batches (a sweep) decides before its first batch: ``'numpy'`` when the
+    NumPy engine is to run them (``'auto'`` warns once, here, saying why), else the
+    backend itself (a kernel that fails to trace is found by the first batch).
+
+    Parameters
+    ----------
+    backend : str or None
+        One of :data:`BACKENDS`, or None for the configured default.
+    plan, ext, where, rates, at_settle
+        As :func:`_choose` takes them.
+
+    Returns
+    -------
+    str
+        ``'numpy'``, ``'jax'`` or ``'auto'``.
+    """
+    backend = resolve_backend(backend)
+    return backend if _choose(backend, plan, ext, rates, where, at_settle) else "numpy"
 
 
 def _fallback(where: str, why: str) -> bool:
@@ -242,6 +246,22 @@ def _fallback(where: str, why: str) -> bool:
         stacklevel=V.user_stacklevel(),
     )
     return False
+
+
+_NO_JAX_SAID = [False]  # whether the missing extra has been named in this process
+
+
+def _fallback_no_jax(where: str) -> bool:
+    """Fall back for want of JAX: one warning per process naming the extra; return False.
+
+    ``'auto'`` is the default of every batch job, so a user without the optional extra
+    would otherwise be told at every call; the NumPy engine is complete without it.
+    """
+    with _LOCK:
+        said, _NO_JAX_SAID[0] = _NO_JAX_SAID[0], True
+    if said:
+        return False
+    return _fallback(where, f"JAX is not installed ({JAX_EXTRA}; said once per process)")
 
 
 # --- the program ---------------------------------------------------------------------------
@@ -321,7 +341,7 @@ def _named(name: str, fn):
 
 
 def run_if_compiled(
-    backend: str,
+    backend: str | None,
     plan: LoopPlan,
     blk_params: list[dict],
     per_run: Sequence[tuple],
@@ -331,13 +351,15 @@ def run_if_compiled(
     rates: Sequence[str],
     where: str,
     at_settle=None,
+    guard=None,
+    states: bool = False,
 ) -> tuple | None:
     """Run a batch compiled when `backend` asks for it and the loop allows; else None.
 
     Parameters
     ----------
-    backend : str
-        One of :data:`BACKENDS`.
+    backend : str or None
+        One of :data:`BACKENDS`; None for the configured default.
     plan, blk_params, per_run, X0, st, ext
         As :func:`run_compiled` takes them.
     rates : sequence of str
@@ -346,6 +368,11 @@ def run_if_compiled(
         Caller name for messages.
     at_settle : dict, optional
         Values at settling samples asked for (the compiled engine keeps none).
+    guard : rovctl.engine.cost.CostGuard, optional
+        The job's cost guard: the compiled job's cost is estimated (:func:`check_cost`)
+        and refused past its limit before it runs.
+    states : bool, default False
+        Also return the kept samples of the state (:func:`run_compiled`).
 
     Returns
     -------
@@ -358,16 +385,82 @@ def run_if_compiled(
     ------
     ImportError, CompileError
         For ``'jax'`` without JAX, or with a loop that cannot be compiled.
+    ValueError
+        When `guard` refuses the job's estimated cost.
+    rovctl.engine.cost.PilotDone
+        When `guard` is a pilot's and the job passed.
     """
+    backend = resolve_backend(backend)
     if not _choose(backend, plan, ext, rates, where, at_settle):
         return None
     try:
-        return run_compiled(plan, blk_params, per_run, X0, st, ext)
+        if guard is not None:
+            check_cost(guard, plan, blk_params, per_run, X0, st, ext)
+        return run_compiled(plan, blk_params, per_run, X0, st, ext, states=states)
     except CompileError as exc:
         if backend == "jax":
             raise CompileError(f"{where}: backend='jax': {exc}") from None
         _fallback(where, str(exc))
         return None
+
+
+def check_cost(guard, plan, blk_params, per_run, X0, st, ext) -> None:
+    r"""Estimate a compiled job's wall time on a short compiled pilot; refuse it past the limit.
+
+    The estimate is :math:`T \approx T_c + \tau (n_\text{points} - 1) r`: the compile
+    time :math:`T_c` and the step time :math:`\tau` of a pilot -- the same program (the
+    same loop, solver, parameters, batch size and chunking over the cores) on a grid of
+    about :data:`~rovctl.engine.cost.COMPILED_PILOT_RUN_STEPS` run-steps (50 to
+    2000 steps, never more than the job's), metrics only, run twice: the first call traces and
+    compiles (its time less the second's is :math:`T_c`; the job's own program, the same
+    structure on a longer grid, compiles in about the same time), the second is timed
+    alone -- and :math:`r` the batches one worker runs in turn (``guard.rounds``). The
+    pilot is skipped when the job is short even at the pessimistic costs of
+    :func:`rovctl.engine.cost.obviously_short` plus
+    :data:`~rovctl.engine.cost.COMPILE_SECONDS_MAX` (the
+    compiled engine's step costs a fraction of the NumPy engine's). The message is the
+    NumPy path's (:func:`rovctl.engine.cost.check_estimate`).
+
+    Parameters
+    ----------
+    guard : rovctl.engine.cost.CostGuard
+        The job's guard (its limit, runs, rounds, horizon).
+    plan, blk_params, per_run, X0, st, ext
+        As :func:`run_compiled` takes them.
+
+    Raises
+    ------
+    ValueError
+        When the estimate exceeds the limit.
+    rovctl.engine.cost.PilotDone
+        For a pilot's guard, once estimated within the limit.
+    """
+    n = X0.shape[1]
+    npts = st.grid.n_points
+    guard.watch(npts, n, st.t_final, st.dt, None)
+    runs = guard.n_runs if guard.n_runs is not None else n
+    pts = guard.n_points
+    if obviously_short(guard.limit - COMPILE_SECONDS_MAX, pts, runs, guard.rounds):
+        if guard.pilot:
+            raise PilotDone
+        return
+    steps = min(npts - 1, max(50, min(2000, COMPILED_PILOT_RUN_STEPS // n)))
+    tf = st.grid.t0 + steps * st.dt
+    pilot = dataclasses.replace(
+        st, t_final=tf, keep=None, decimate=1, grid=FixedGrid(st.grid.t0, tf, st.dt)
+    )
+    t0 = perf_counter()
+    run_compiled(plan, blk_params, per_run, X0, pilot, ext)
+    t1 = perf_counter()
+    run_compiled(plan, blk_params, per_run, X0, pilot, ext)
+    t2 = perf_counter()
+    compile_s = max(0.0, (t1 - t0) - (t2 - t1))
+    guard.conclude(
+        (t2 - t1) / steps,
+        steps,
+        extra=compile_s,
+        basis=f"compiled in {compile_s:.3g} s, then",
+    )
 
 
 def _program(plan, key, build):
@@ -388,6 +481,8 @@ def run_compiled(
     X0: np.ndarray,
     st,
     ext: ExternalInputs,
+    *,
+    states: bool = False,
 ) -> tuple:
     """Run a batch on the compiled engine; return what the NumPy engine returns.
 
@@ -406,12 +501,16 @@ def run_compiled(
         The checked settings.
     ext : rovctl.engine.inputs.ExternalInputs
         The external inputs (numbers or arrays on the grid).
+    states : bool, default False
+        Also return the state at the kept samples (with kept series only).
 
     Returns
     -------
     tuple
         ``(time, outputs, metrics, finite, nonfinite_time)`` as
-        :class:`rovctl.engine.batch.BatchResult` holds them.
+        :class:`rovctl.engine.batch.BatchResult` holds them; with `states`, followed by
+        the states, shape ``(n_runs, nstates, n_time)`` (NaN from a run's first
+        non-finite sample on, as its outputs).
 
     Raises
     ------
@@ -460,7 +559,14 @@ def run_compiled(
     )
     time = grid.array()[:: st.decimate] if st.keep is not None else None
     outputs, metrics = rec.result(time)
-    return time, outputs, metrics, rec.finite, rec.nonfinite_time
+    done = (time, outputs, metrics, rec.finite, rec.nonfinite_time)
+    if not states:
+        return done
+    if st.keep is None:
+        raise ValueError("states are kept with the time series (not with metrics_only=True)")
+    X = np.transpose(out["states"], (2, 1, 0))  # (n_time, nstates, n) -> (n, nstates, n_time)
+    bad = time[None, :] >= np.where(rec.finite, np.inf, rec.nonfinite_time)[:, None]
+    return (*done, np.where(bad[:, None, :], np.nan, X))
 
 
 MIN_RUNS_PER_CHUNK = 8
@@ -654,6 +760,7 @@ def _build(jax, plan, rec, st, layout, inputs):
             bad = ~jnp.isfinite(series).all(1)
             dead_at = jnp.minimum(dead_at, jnp.where(bad, ks[:, None], npts).min(0))
             out["series"] = jnp.where(ks[:, None, None] >= dead_at, jnp.nan, series)
+            out["states"] = c["states"][:nt]
         out["live"] = dead_at == npts
         out["ntime"] = jnp.where(out["live"], jnp.nan, grid.times(dead_at, m))
         if u_get is not None:

@@ -24,7 +24,10 @@ each entry point (``math.inf``: no limit), ``--max-seconds S`` on the command li
 estimated above it is refused with a :class:`ValueError` naming ``t_final``, ``dt``,
 ``n_runs``, the estimate, the limit and how to go on. :func:`rovctl.simulate` steps one
 run through python-control; its estimate is the number of steps times
-:data:`SIMULATE_STEP_SECONDS` (no pilot). All of it assumes one core per worker: on a
+:data:`SIMULATE_STEP_SECONDS` (no pilot). On the compiled engine
+(:mod:`rovctl.engine.compiled`) the same guard estimates the compile time plus the step
+time of a short compiled pilot (:func:`rovctl.engine.compiled.check_cost`), skipped
+when the job is obviously short. All of it assumes one core per worker: on a
 machine shared with other work the job takes longer.
 """
 
@@ -37,6 +40,8 @@ from ..core import validation as V
 from .grid import FixedGrid
 
 __all__ = [
+    "COMPILED_PILOT_RUN_STEPS",
+    "COMPILE_SECONDS_MAX",
     "MAX_ESTIMATED_SECONDS",
     "PILOT_SECONDS",
     "PILOT_STEPS",
@@ -74,6 +79,18 @@ SHORT_STEP_SECONDS = 5e-3
 
 SHORT_RUN_STEP_SECONDS = 1e-5
 """Pessimistic cost of one step of one run in a batch, s (the thesis loop: about 0.5 µs)."""
+
+COMPILE_SECONDS_MAX = 30.0
+"""Pessimistic compile time of a loop on the compiled engine, s: a job shorter than its
+limit by this much at the pessimistic step costs (:func:`obviously_short`) runs without a
+pilot. The thesis loop compiles in about 1-2 s, the 6-DOF vehicle loop in a few more
+(``benchmarks/bench_compiled.py``)."""
+
+COMPILED_PILOT_RUN_STEPS = 200_000
+"""Run-steps (runs x steps) of the compiled engine's pilot (50 to 2000 steps): about 0.1 s
+for the thesis loop (0.4-0.5 µs per step of one run), long enough that the ~0.1 ms
+dispatch of a call adds little to the step time it measures
+(:func:`rovctl.engine.compiled.check_cost`)."""
 
 SIMULATE_STEP_SECONDS = {"one-pass": 5e-4, "python-control": 2.5e-3, "sampled": 1.5e-3}
 """Cost of one step of :func:`rovctl.simulate`, s, by path: its one-pass evaluation,
@@ -341,13 +358,39 @@ class CostGuard:
             return 1 + PILOT_STEPS
         if now - self._t0 < PILOT_SECONDS and k + PILOT_STEPS < self._run_points:
             return k + PILOT_STEPS  # one more lap
-        self.step_seconds = (now - self._t0) / (k - 1)
-        self.seconds = self.step_seconds * (self.n_points - 1) * self.rounds
+        self.conclude((now - self._t0) / (k - 1), k - 1)
+        return _NEVER
+
+    def conclude(self, step_seconds: float, steps: int, *, extra=0.0, basis: str = "") -> None:
+        """Estimate the job from a measured step time, show it and check it against the limit.
+
+        Parameters
+        ----------
+        step_seconds : float
+            Wall time of one step of the timed batch, s.
+        steps : int
+            Steps it was measured on.
+        extra : float, default 0
+            Seconds added once to the estimate (the compiled engine's compile time).
+        basis : str, default ''
+            Said before the measured step time in the message (how `extra` was found).
+
+        Raises
+        ------
+        ValueError
+            When the estimate exceeds the limit (:func:`check_estimate`); the progress
+            bar is closed first.
+        PilotDone
+            For a pilot, once estimated within the limit.
+        """
+        self.step_seconds = step_seconds
+        self.seconds = extra + step_seconds * (self.n_points - 1) * self.rounds
         if self.bar is not None:
             self.bar.set_postfix_str(f"estimate {format_seconds(self.seconds)}", refresh=False)
             if self.seconds > self.limit:  # refused: no bar left under the message
                 self.bar.close()
         rounds = f", {self.rounds:g} such batches in turn" if self.rounds != 1 else ""
+        lead = f"{basis} " if basis else ""
         check_estimate(
             self.seconds,
             self.limit,
@@ -355,12 +398,11 @@ class CostGuard:
             n_runs=self.n_runs,
             t_final=self.t_final,
             dt=self.dt,
-            basis=f"{1e3 * self.step_seconds:.3g} ms per step of a batch of {self.batch} "
-            f"run{'s' if self.batch != 1 else ''}, measured on {k - 1} steps{rounds}",
+            basis=f"{lead}{1e3 * self.step_seconds:.3g} ms per step of a batch of {self.batch} "
+            f"run{'s' if self.batch != 1 else ''}, measured on {steps} steps{rounds}",
         )
         if self.pilot:
             raise PilotDone
-        return _NEVER
 
 
 def job_guard(

@@ -9,8 +9,11 @@ import control as ct
 import numpy as np
 
 from ..core import pycontrol
+from ..core.config import resolve_backend
 from ..core.validation import SimulationError, guard_nonfinite
-from .cost import check_estimate, check_max_seconds, simulate_estimate
+from .batch import check_settings
+from .compiled import _fallback, run_if_compiled
+from .cost import CostGuard, check_estimate, check_max_seconds, simulate_estimate
 from .evaluation import OUT
 from .grid import FixedGrid
 from .inputs import ExternalInputs
@@ -51,6 +54,57 @@ def _check_cost(path: str, n_points: int, limit: float, t_final: float, dt: floa
         t_final=t_final,
         dt=dt,
         basis=f"{1e3 * simulate_estimate(1, path):g} ms per step on the {path} path",
+    )
+
+
+def _simulate_compiled(plan, tf, step, method, solver, params, blk_params, x0, inputs, limit, be):
+    """Run one run of a loop on the compiled engine; None when it falls back (warned).
+
+    The batch engine's compiled path with one run, every output and the state kept on
+    the full grid (:func:`rovctl.engine.compiled.run_if_compiled`), returned as
+    python-control's :class:`~control.TimeResponseData` with the loop's labels. Its
+    memory is that of the python-control path's response (checked by the batch
+    engine's settings).
+    """
+    if not (isinstance(method, type) and issubclass(method, FixedStepSolver)):
+        why = f"the solver {solver!r} is adaptive; the compiled engine steps on a fixed grid"
+        if be == "jax":
+            raise ValueError(f"simulate: backend='jax': {why}")
+        _fallback("simulate", why)
+        return None
+    parsed, _ = plan.initial_states(x0, batch=True)
+    X0 = plan.stack_states(parsed, 1)
+    st = check_settings(plan, tf, step, method, None, 1, False, None, None, None, 1)
+    T = st.grid.array()
+    ext = ExternalInputs(plan.input_labels, inputs, T)
+    guard = CostGuard(limit, "simulate")
+    args = (X0, st, ext, (), "simulate", None, guard)
+    done = run_if_compiled(be, plan, blk_params, (), *args, states=True)
+    if done is None:
+        return None
+    time, outs, _, finite, nonfinite_time, X = done
+    if not finite[0]:
+        t = float(nonfinite_time[0])
+        raise SimulationError(
+            f"non-finite state, derivative or output at t = {t:.6g} s (compiled engine); "
+            f"states {plan.state_labels}",
+            time=t,
+        )
+    system = plan.system
+    return ct.TimeResponseData(
+        time,
+        outs[0],
+        X[0],
+        np.asarray(ext.on_grid(T), dtype=float).reshape(len(plan.input_labels), T.size),
+        params=dict(params or {}),
+        issiso=system.issiso(),
+        output_labels=plan.output_labels,
+        input_labels=plan.input_labels,
+        state_labels=plan.state_labels,
+        sysname=system.name,
+        title="Input/output response for " + system.name,
+        success=True,
+        message="compiled engine (rovctl.engine.compiled)",
     )
 
 
@@ -259,6 +313,7 @@ def simulate(
     inputs: float | np.ndarray | Callable | Mapping = 0.0,
     fused: bool = True,
     max_seconds: float | None = None,
+    backend: str | None = "numpy",
 ) -> ct.TimeResponseData:
     r"""Simulate a system on a fixed time grid with a fixed-step solver.
 
@@ -314,7 +369,21 @@ def simulate(
         Limit of the estimated wall time, s (> 0; ``math.inf``: none); default
         :data:`rovctl.engine.cost.MAX_ESTIMATED_SECONDS` (one hour). The estimate is the
         number of steps times :data:`rovctl.engine.cost.SIMULATE_STEP_SECONDS` of the
-        path taken; a longer run is refused before it starts.
+        path taken (compiled: its compile time and the step time of a short compiled
+        pilot, :func:`rovctl.engine.compiled.check_cost`); a longer run is refused before
+        it starts.
+    backend : {'numpy', 'jax', 'auto'} or None, default 'numpy'
+        ``'numpy'``: through :func:`control.input_output_response`, as described above.
+        ``'jax'``: the loop runs compiled (:mod:`rovctl.engine.compiled`: the batch
+        engine's compiled program with one run, every output and the state kept), for a
+        continuous-time loop of rovctl blocks with a fixed-step `solver` and inputs that
+        are numbers or arrays on the grid; the response has the same labels and agrees
+        with the python-control path to rounding (the same solver on the same grid).
+        ``'auto'``: compiled when JAX is installed and the loop compiles, else the
+        python-control path with one :class:`rovctl.core.BackendFallbackWarning`. None:
+        the configured default (``rovctl.config.defaults['backend']``). `fused` does not
+        apply to the compiled engine; a discrete-time loop is compiled once the compiled
+        engine runs sampled loops (until then ``'auto'`` falls back).
 
     Returns
     -------
@@ -335,6 +404,13 @@ def simulate(
         state. Any other exception raised inside a user's system propagates as itself.
     FeedthroughError
         When a user's system reads an input its probed feedthrough map missed.
+    ImportError
+        With ``backend='jax'`` when JAX is not installed (naming the extra).
+
+    Warns
+    -----
+    BackendFallbackWarning
+        With ``backend='auto'``, once, when the loop runs on the python-control path.
 
     Examples
     --------
@@ -347,13 +423,29 @@ def simulate(
     ((101,), (12, 101))
     """
     limit = check_max_seconds(max_seconds)
+    be = resolve_backend(backend)
     if ct.isdtime(system, strict=True):
+        if be != "numpy":
+            tf, step = check_horizon(t_final, system.dt)
+            check_sample_time(system, dt)
+            plan = loop_plan(system)
+            blk_params = plan.resolve_params(params).params
+            args = (tf, step, get_solver("ode4"), "ode4", params, blk_params, x0, inputs)
+            resp = _simulate_compiled(plan, *args, limit, be)
+            if resp is not None:
+                return resp
         return _simulate_sampled(system, t_final, x0, dt, params, inputs, limit)
     tf, step = check_horizon(t_final, 1e-3 if dt is None else dt)
     method = get_solver(solver)
     plan = loop_plan(system)
     blk_params = plan.resolve_params(params).params
     plan.refresh(blk_params)
+    if be != "numpy":
+        resp = _simulate_compiled(
+            plan, tf, step, method, solver, params, blk_params, x0, inputs, limit, be
+        )
+        if resp is not None:
+            return resp
     parsed, _ = plan.initial_states(x0)
     X0 = plan.single_state(parsed)
     grid = FixedGrid(0.0, tf, step)
