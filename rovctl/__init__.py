@@ -38,6 +38,11 @@ Studies
 =======
 bounds_report, audit, AuditResult, tune, TuneResult
 
+Configuration
+=============
+set_defaults; ``rovctl.config`` (:mod:`rovctl.core.config`: ``defaults``,
+``reset_defaults``): the default backend
+
 Errors and warnings
 ===================
 SimulationError, TheoremConditionWarning, PerRunFallbackWarning
@@ -71,6 +76,8 @@ from .blocks import (
     tracking_loop,
 )
 from .core import PerRunFallbackWarning, SimulationError, TheoremConditionWarning
+from .core import config as config
+from .core.config import set_defaults
 from .engine import (
     ODE4,
     BatchResult,
@@ -117,6 +124,7 @@ __all__ = [
     "performance",
     "rov_pitch_plant",
     "sampled_loop",
+    "set_defaults",
     "simulate",
     "simulate_batch",
     "state_disturbance",

@@ -10,6 +10,15 @@ import rovctl
 # doctests).
 collect_ignore = [] if os.environ.get("ROVCTL_ISOLATED") == "1" else ["isolated"]
 
+if os.environ.get("ROVCTL_ISOLATED") != "1":
+    # The suite's workers run the NumPy engine: JAX must not load in them (they fork
+    # process pools) and compiling every loop would overrun the suite's time budget. The
+    # default backend is pinned through the same mechanism users have (the environment
+    # variable reaches the CLI's and the examples' subprocesses too); tests/isolated/
+    # checks 'auto', the unpinned default, in an interpreter of its own.
+    os.environ[rovctl.config.BACKEND_ENV] = "numpy"
+    rovctl.set_defaults(backend="numpy")
+
 
 def pytest_collection_modifyitems(config, items):
     """Group the tests for pytest-xdist's ``--dist loadgroup`` (pyproject.toml).

@@ -21,7 +21,7 @@ HERE = pathlib.Path(__file__).parent
 @pytest.mark.xdist_group("jax")
 def test_compiled_engine_checks_pass_in_their_own_interpreter():
     env = {
-        **os.environ,
+        **{k: v for k, v in os.environ.items() if k != "ROVCTL_BACKEND"},  # 'auto' there
         "ROVCTL_ISOLATED": "1",
         "PYTHONPATH": os.pathsep.join([str(HERE), *sys.path]),
     }

@@ -22,6 +22,8 @@ from collections.abc import Sequence
 from ..blocks.cases import THESIS_X0, design_loop
 from ..blocks.controllers.catalog import DESIGN_NAMES, design_key
 from ..core import validation as V
+from ..core.backend import JAX_EXTRA, jax_available
+from ..core.config import BACKEND_ENV, BACKENDS, resolve_backend
 from ..core.journal import JournalError
 from ..core.records import jsonable
 from ..core.validation import FeedthroughError, SimulationError
@@ -141,11 +143,11 @@ def _cmd_reproduce(args) -> int:
     table = None
     for name in which:
         if name == "baselines":
-            results = comparison.compare_designs(progress=progress)
+            results = comparison.compare_designs(progress=progress, backend=args.backend)
             payload[name] = jsonable(results)  # a settling time never reached is null
             texts.append(comparison.format_comparison(results))
         if name == "digital":
-            results = digital.digital_study(progress=progress)
+            results = digital.digital_study(progress=progress, backend=args.backend)
             # the time series are for the figures only
             payload[name] = jsonable({k: v for k, v in results.items() if k != "series"})
             texts.append(digital.format_digital(results))
@@ -155,7 +157,7 @@ def _cmd_reproduce(args) -> int:
                 paths = save_figures(plot_digital(results), args.plots)
                 texts.append("\n".join(f"wrote {p}" for p in paths))
         if name == "observer":
-            results = observer.reproduce_observer(progress=progress)
+            results = observer.reproduce_observer(progress=progress, backend=args.backend)
             payload[name] = {
                 obs: {k: r[k] for k in ("x", "v", "bounds_s")} for obs, r in results.items()
             }
@@ -167,11 +169,13 @@ def _cmd_reproduce(args) -> int:
                 paths = save_figures(figs, args.plots)
                 texts.append("\n".join(f"wrote {p}" for p in paths))
         if name == "output-feedback":
-            results = observer.reproduce_output_feedback(state_feedback=table, progress=progress)
+            results = observer.reproduce_output_feedback(
+                state_feedback=table, progress=progress, backend=args.backend
+            )
             payload[name] = results
             texts.append(format_output_feedback(results))
         if name == "table-5.1":
-            results = table = thesis.reproduce_table_5_1(progress=progress)
+            results = table = thesis.reproduce_table_5_1(progress=progress, backend=args.backend)
             payload[name] = {
                 d: {c: r["measured"][c] for c in thesis.CRITERIA} for d, r in results.items()
             }
@@ -207,7 +211,7 @@ def _cmd_simulate(args) -> int:
             raise ValueError(f"--x0 must give 2 values (theta, q), got {len(vals)}")
         x0 = {"plant_theta": vals[0], "plant_q": vals[1]}
     opts = {"dt": args.dt, "solver": args.solver, "max_seconds": args.max_seconds}
-    resp = simulate(loop, args.t_final, x0=x0, params=params, **opts)
+    resp = simulate(loop, args.t_final, x0=x0, params=params, backend=args.backend, **opts)
     cols = ["t", "theta", "q", "e1", "e2", "u", "s"]
     labels = list(resp.output_labels)
     series = [resp.time] + [resp.outputs[labels.index(c)] for c in cols[1:]]
@@ -267,6 +271,7 @@ def _cmd_sweep(args) -> int:
         out=args.out,
         resume=args.resume,
         max_seconds=args.max_seconds,
+        backend=args.backend,
     )
     sys.stdout.write(result.to_json() + "\n" if args.format == "json" else result.to_csv())
     return 0
@@ -315,6 +320,7 @@ def _cmd_audit(args) -> int:
         out=args.out,
         resume=args.resume,
         max_seconds=args.max_seconds,
+        backend=args.backend,
     )
     texts = [json.dumps(res.as_dict()) if args.format == "json" else res.format_text()]
     if args.plots:
@@ -369,6 +375,7 @@ def _cmd_tune(args) -> int:
         out=args.out,
         resume=args.resume,
         max_seconds=args.max_seconds,
+        backend=args.backend,
     )
     texts = [res.to_json() if args.format == "json" else res.format_text()]
     if args.plots:
@@ -445,7 +452,11 @@ def _add_sweep(sub) -> None:
     w.add_argument(
         "--seed", type=int, default=0, help="random seed of the LOW:HIGH draws (default 0)"
     )
-    w.add_argument("--executor", choices=("process", "serial", "dask-local"), default="process")
+    w.add_argument(
+        "--executor",
+        choices=("process", "serial", "dask-local"),
+        help="where chunks run (default: a process pool; in this process when compiled)",
+    )
     w.add_argument("--chunk-size", type=int, default=250, help="runs per task (default 250)")
     w.add_argument("--t-final", type=float, default=20.0, help="horizon, s (default 20)")
     w.add_argument("--dt", type=float, default=1e-3, help="step, s (default 1e-3)")
@@ -586,6 +597,38 @@ def _add_journal(p, chunk: str) -> None:
     p.add_argument("--resume", action="store_true", help="continue the journal FILE of --out")
 
 
+BACKEND_HELP = (
+    "engine: numpy, jax (compiled; needs the extra: {extra}) or auto (compiled where the "
+    "loop compiles); default {default}"
+)
+
+
+def _add_backend(sub, commands: Sequence[str]) -> None:
+    """Add ``--backend {numpy,jax,auto}`` to `commands` (simulate: python-control's path)."""
+    for name in commands:
+        default = (
+            "numpy: python-control's path"
+            if name == "simulate"
+            else f"the configured one ({BACKEND_ENV}, else auto)"
+        )
+        sub.choices[name].add_argument(
+            "--backend",
+            choices=BACKENDS,
+            default="numpy" if name == "simulate" else None,
+            help=BACKEND_HELP.format(extra=JAX_EXTRA, default=default),
+        )
+
+
+def _check_backend(args) -> None:
+    """Refuse ``--backend jax`` (or ROVCTL_BACKEND=jax) without JAX: one line, exit 2."""
+    if not hasattr(args, "backend"):
+        return
+    backend = resolve_backend(args.backend)
+    if backend == "jax" and not jax_available():
+        given = "--backend jax" if args.backend == "jax" else f"{BACKEND_ENV}=jax"
+        raise _UsageError(f"{given} needs JAX, an optional extra of rovctl: {JAX_EXTRA}")
+
+
 def _add_max_seconds(sub, commands: Sequence[str]) -> None:
     """Add ``--max-seconds S``, the limit of a job's estimated wall time, to `commands`."""
     text = (
@@ -612,6 +655,7 @@ def build_parser() -> argparse.ArgumentParser:
     _add_audit(sub)
     _add_tune(sub)
     _add_max_seconds(sub, ("simulate", "sweep", "bounds", "audit", "tune"))
+    _add_backend(sub, ("reproduce", "simulate", "sweep", "audit", "tune"))
     return p
 
 
@@ -637,6 +681,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else argv
     try:
         args = parser.parse_args(_join_negative_values(argv))
+        _check_backend(args)
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always")
             code = args.func(args)

@@ -16,9 +16,13 @@ Measurement rules (:mod:`rovctl.core.measures`)
     offline criteria and the batch engine's recorder share.
 Progress (:mod:`rovctl.core.progress`)
     progress_bar.
+Configuration (:mod:`rovctl.core.config`)
+    defaults, set_defaults, reset_defaults -- the default backend (``ROVCTL_BACKEND``).
 """
 
+from . import config
 from .backend import sgn, sig
+from .config import reset_defaults, set_defaults
 from .progress import progress_bar
 from .records import MetricTable, RunTable, jsonable
 from .validation import (
@@ -37,8 +41,11 @@ __all__ = [
     "RunTable",
     "SimulationError",
     "TheoremConditionWarning",
+    "config",
     "jsonable",
     "progress_bar",
+    "reset_defaults",
+    "set_defaults",
     "sgn",
     "sig",
 ]

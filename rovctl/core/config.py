@@ -131,6 +131,10 @@ def set_defaults(*, backend: str | None = None) -> None:
         The default engine of the batch engine, sweeps, audits, tunings and
         ``rovctl reproduce``; None leaves it as it is.
 
+    Returns
+    -------
+    None
+
     Raises
     ------
     ValueError
@@ -150,7 +154,12 @@ def set_defaults(*, backend: str | None = None) -> None:
 
 
 def reset_defaults() -> None:
-    """Restore the defaults: the built-in ones, or ``ROVCTL_BACKEND`` when it is set."""
+    """Restore the defaults: the built-in ones, or ``ROVCTL_BACKEND`` when it is set.
+
+    Returns
+    -------
+    None
+    """
     values, source = _initial()
     defaults.clear()
     defaults.update(values)
@@ -167,9 +176,10 @@ def using_defaults(*, backend: str | None = None) -> Iterator[None]:
     backend : {'numpy', 'jax', 'auto'}, optional
         As in :func:`set_defaults`.
 
-    Yields
-    ------
-    None
+    Returns
+    -------
+    contextlib.AbstractContextManager
+        Entered, it yields None; the previous defaults are back on exit.
     """
     saved, source = dict(defaults), dict(_SOURCE)
     try:

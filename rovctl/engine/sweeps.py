@@ -35,8 +35,10 @@ from ..core import validation as V
 from ..core.journal import array_digest, identity, open_journal, package_versions
 from ..core.progress import progress_bar
 from ..core.records import MetricTable, RunTable
-from .batch import AUTO, BatchResult, check_settings, run_batch, warn_nonfinite
+from .batch import AUTO, BatchResult, _on_grid, check_settings, run_batch, warn_nonfinite
+from .compiled import engine_for
 from .cost import PilotDone, check_max_seconds, job_guard
+from .inputs import ExternalInputs
 from .plan import loop_plan
 
 __all__ = [
@@ -73,7 +75,8 @@ class SweepResult(RunTable):
     output_labels : list of str
         Names along the second axis of ``outputs``.
     meta : dict
-        The sweep's settings: loop, horizon, step, solver, seed and what was varied;
+        The sweep's settings: loop, horizon, step, solver, backend (``'numpy'`` when the
+        NumPy engine ran it), seed and what was varied;
         ``pool_restarts`` and ``retried_chunks``: process pools replaced after a lost
         worker and the chunks run again on them (0 when nothing was lost);
         ``resumed_chunks``: chunks read back from the journal `out` instead of run (0
@@ -202,6 +205,7 @@ def _run_chunk(loop_spec, x0, params, settings):
         validate=False,
         where="sweep",
         guard=settings.get("guard"),
+        backend=settings["backend"],
     )
 
 
@@ -388,6 +392,7 @@ def sweep(
     out: str | os.PathLike | None = None,
     resume: bool = False,
     max_seconds: float | None = None,
+    backend: str | None = None,
 ) -> SweepResult:
     r"""Run many closed-loop runs over a grid or random draws, in chunks on an executor.
 
@@ -468,6 +473,13 @@ def sweep(
         times a step; the estimate is that times the steps and the chunks each worker
         runs in turn (one core per worker assumed). A longer sweep is refused before
         any chunk runs; the progress bar shows the estimate.
+    backend : {'numpy', 'jax', 'auto'}, optional
+        The engine of every chunk, as in :func:`rovctl.simulate_batch`; default None:
+        the configured default (``rovctl.config.defaults['backend']``, ``'auto'``
+        unless set). Chosen once, before the first chunk (``'auto'`` warns once when
+        the loop cannot be compiled). A compiled sweep runs its chunks in this process
+        unless `executor` is given (the compiled engine spreads each chunk over the
+        cores itself, and each worker process would compile the loop again).
 
     Returns
     -------
@@ -515,6 +527,10 @@ def sweep(
     st = check_settings(
         plan, t_final, dt, solver, None, 1, metrics_only, errors, control, settling, total
     )
+    T = st.grid.array() if _on_grid(inputs) else None
+    engine = engine_for(backend, plan, ExternalInputs(plan.input_labels, inputs, T), "sweep")
+    if executor is None and engine != "numpy":
+        executor = "serial"
     settings = {
         "t_final": st.t_final,
         "dt": st.dt,
@@ -524,6 +540,7 @@ def sweep(
         "errors": st.errors,
         "control": st.control,
         "settling": dict(st.settling),
+        "backend": engine,
     }
     bounds = [(a, min(a + chunk_size, total)) for a in range(0, total, chunk_size)]
     tasks = [
@@ -583,6 +600,7 @@ def sweep(
         "t_final": st.t_final,
         "dt": st.dt,
         "solver": st.solver,
+        "backend": "numpy" if engine == "numpy" else "jax",
         "seed": seed,
         "vary": {
             **{n: {"grid": v.tolist()} for n, v in grid},

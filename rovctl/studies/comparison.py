@@ -97,6 +97,7 @@ def compare_designs(
     Ts: float = 1e-2,
     mismatch: float = 0.2,
     progress: bool | None = None,
+    backend: str | None = None,
 ) -> dict:
     """Run every design under the three conditions (see the module).
 
@@ -112,6 +113,11 @@ def compare_designs(
         Relative model error of the ``mismatch`` condition, in [0, 1).
     progress : bool, optional
         Progress bar on stderr (default: when stderr is a terminal).
+    backend : {'numpy', 'jax', 'auto'}, optional
+        The engine of the runs (:func:`rovctl.simulate`'s, :func:`rovctl.simulate_batch`'s
+        `backend`); default None: the configured default
+        (``rovctl.config.defaults['backend']``, ``'auto'`` unless set): compiled where the
+        loop compiles, else the python-control path or the NumPy batch engine.
 
     Returns
     -------
@@ -139,7 +145,9 @@ def compare_designs(
         for d in designs:
             make = table[d]
             ctrl = make()
-            row = {"continuous": _metrics(simulate(case_loop(ctrl), t_final), 1e-3)}
+            row = {
+                "continuous": _metrics(simulate(case_loop(ctrl), t_final, backend=backend), 1e-3)
+            }
             if "qdot" in ctrl.input_labels:
                 row["sampled"] = None
             else:
@@ -149,11 +157,11 @@ def compare_designs(
                     Ts,
                     disturbance=state_disturbance(0.1, 0.1),
                 )
-                row["sampled"] = _metrics(simulate(loop, t_final), Ts)
+                row["sampled"] = _metrics(simulate(loop, t_final, backend=backend), Ts)
             worst = None
             for sign in (1.0, -1.0):
                 model = {k: v * (1.0 + sign * mismatch) for k, v in _MODEL.items()}
-                m = _metrics(simulate(case_loop(make(**model)), t_final), 1e-3)
+                m = _metrics(simulate(case_loop(make(**model)), t_final, backend=backend), 1e-3)
                 bad = not math.isfinite(m["IAE_e1"])
                 if worst is None or bad or m["IAE_e1"] > worst["IAE_e1"]:
                     worst = m | {"sign": sign}

@@ -196,6 +196,7 @@ def digital_study(
     dt: float = 1e-3,
     figure_ts: Sequence[float] | None = None,
     progress: bool | None = None,
+    backend: str | None = None,
 ) -> dict:
     """Run every design at every sample time in every variant (see the module).
 
@@ -217,6 +218,11 @@ def digital_study(
         10 ms), or every one when fewer.
     progress : bool, optional
         Progress bar on stderr (default: when stderr is a terminal).
+    backend : {'numpy', 'jax', 'auto'}, optional
+        The engine of the runs (:func:`rovctl.simulate`'s, :func:`rovctl.simulate_batch`'s
+        `backend`); default None: the configured default
+        (``rovctl.config.defaults['backend']``, ``'auto'`` unless set): compiled where the
+        loop compiles, else the python-control path or the NumPy batch engine.
 
     Returns
     -------
@@ -293,6 +299,7 @@ def digital_study(
                         outputs=[y for y in _KEPT if y in loop.output_labels],
                         settling={"e1": SETTLE_BAND},
                         progress=False,
+                        backend=backend,
                     )
                     sig = {name: res.signal(name) for name in ("e1", "u")}
                     for i, v in enumerate(names):

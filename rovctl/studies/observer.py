@@ -107,6 +107,7 @@ def reproduce_observer(
     solver: str = "ode4",
     tol: Mapping[str, float] | None = None,
     progress: bool | None = None,
+    backend: str | None = None,
     tolerance: Mapping[str, float] | None = None,
 ) -> dict:
     r"""Run the section 5.3 observer case for each observer and measure its estimation errors.
@@ -135,6 +136,11 @@ def reproduce_observer(
         ``{'x': rad, 'v': rad/s}`` bands; default :data:`OBSERVER_TOL`.
     progress : bool, optional
         Show a progress bar on stderr (default: when stderr is a terminal).
+    backend : {'numpy', 'jax', 'auto'}, optional
+        The engine of the runs (:func:`rovctl.simulate`'s, :func:`rovctl.simulate_batch`'s
+        `backend`); default None: the configured default
+        (``rovctl.config.defaults['backend']``, ``'auto'`` unless set): compiled where the
+        loop compiles, else the python-control path or the NumPy batch engine.
     tolerance : dict, optional
         Deprecated alias of `tol`.
 
@@ -152,7 +158,7 @@ def reproduce_observer(
     bar = progress_bar(progress, len(observers), "observer case", "run")
     for kind in observers:
         obs = case_observer(kind)
-        resp = simulate(observer_case_loop(obs), t_final, dt=dt, solver=solver)
+        resp = simulate(observer_case_loop(obs), t_final, dt=dt, solver=solver, backend=backend)
         if bar is not None:
             bar.update()
         t = resp.time
@@ -246,6 +252,7 @@ def reproduce_output_feedback(
     solver: str = "ode4",
     state_feedback: Mapping | None = None,
     progress: bool | None = None,
+    backend: str | None = None,
 ) -> dict:
     r"""Run each controller with each observer on the thesis case; compare with state feedback.
 
@@ -275,6 +282,11 @@ def reproduce_output_feedback(
         give the state-feedback numbers); computed when omitted.
     progress : bool, optional
         Show a progress bar on stderr (default: when stderr is a terminal).
+    backend : {'numpy', 'jax', 'auto'}, optional
+        The engine of the runs (:func:`rovctl.simulate`'s, :func:`rovctl.simulate_batch`'s
+        `backend`); default None: the configured default
+        (``rovctl.config.defaults['backend']``, ``'auto'`` unless set): compiled where the
+        loop compiles, else the python-control path or the NumPy batch engine.
 
     Returns
     -------
@@ -298,14 +310,14 @@ def reproduce_output_feedback(
             row["state_feedback"] = _criteria(reuse["response"])
         else:
             row["state_feedback"] = _criteria(
-                simulate(thesis_loop(key), tf, dt=step, solver=solver)
+                simulate(thesis_loop(key), tf, dt=step, solver=solver, backend=backend)
             )
         if bar is not None:
             bar.update()
         for kind in observers:
             loop = thesis_output_feedback_loop(key, kind)
             try:
-                resp = simulate(loop, tf, dt=step, solver=solver)
+                resp = simulate(loop, tf, dt=step, solver=solver, backend=backend)
             except SimulationError as exc:
                 row[kind] = {"diverged_at": exc.time, "error": str(exc)}
             else:

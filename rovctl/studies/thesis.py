@@ -52,7 +52,12 @@ def table_5_1() -> dict[str, dict[str, float]]:
 
 
 def reproduce_table_5_1(
-    designs=DESIGNS, *, solver: str = "ode4", dt: float = THESIS_DT, progress: bool | None = None
+    designs=DESIGNS,
+    *,
+    solver: str = "ode4",
+    dt: float = THESIS_DT,
+    progress: bool | None = None,
+    backend: str | None = None,
 ):
     """Run the thesis case for each design and compare with Table 5.1.
 
@@ -66,6 +71,11 @@ def reproduce_table_5_1(
         Step, s.
     progress : bool, optional
         Show a progress bar on stderr (default: when stderr is a terminal).
+    backend : {'numpy', 'jax', 'auto'}, optional
+        The engine of the runs (:func:`rovctl.simulate`'s, :func:`rovctl.simulate_batch`'s
+        `backend`); default None: the configured default
+        (``rovctl.config.defaults['backend']``, ``'auto'`` unless set): compiled where the
+        loop compiles, else the python-control path or the NumPy batch engine.
 
     Returns
     -------
@@ -83,7 +93,7 @@ def reproduce_table_5_1(
     bar = progress_bar(progress, len(designs), "Table 5.1", "run")
     for name in designs:
         key = name.upper()
-        resp = simulate(thesis_loop(key), THESIS_T_FINAL, dt=dt, solver=solver)
+        resp = simulate(thesis_loop(key), THESIS_T_FINAL, dt=dt, solver=solver, backend=backend)
         if bar is not None:
             bar.update()
         perf = performance(resp)

@@ -38,7 +38,9 @@ from ...core.progress import progress_bar
 from ...core.records import Exportable, jsonable
 from ...core.validation import TheoremConditionWarning
 from ...engine.batch import run_batch
+from ...engine.compiled import engine_for
 from ...engine.cost import CostGuard, check_max_seconds
+from ...engine.inputs import ExternalInputs
 from ...engine.plan import LoopPlan, loop_plan
 from ...engine.replay import rated_signal, response_signals
 from ...engine.settings import check_horizon
@@ -157,17 +159,24 @@ def _block_params(plan: LoopPlan, blk_params: list[dict], per_run, spec: AuditDe
     return part(spec.block or plan.names[0]), part(spec.plant)
 
 
-def _simulate_chunk(loop, spec, tf, step, decimate, x0, pdraw, tol, guard=None):
+def _kept(spec: AuditDesign) -> tuple[list[str], list[str]]:
+    """Return the signals an audit keeps: ``(outputs, rates)``."""
+    names = list(dict.fromkeys(spec.signals.values()))
+    outputs = [n for n in names if rated_signal(n) is None]
+    return outputs, [rated_signal(n) for n in names if rated_signal(n) is not None]
+
+
+def _simulate_chunk(loop, spec, tf, step, decimate, x0, pdraw, tol, guard=None, backend=None):
     sig = spec.signals
-    names = list(dict.fromkeys(sig.values()))
+    outputs, rates = _kept(spec)
     res = run_batch(
         loop,
         tf,
         x0=x0 or None,
         params=pdraw or None,
         dt=step,
-        outputs=[n for n in names if rated_signal(n) is None],
-        rates=[rated_signal(n) for n in names if rated_signal(n) is not None],
+        outputs=outputs,
+        rates=rates,
         decimate=decimate,
         errors=(),
         control=None,
@@ -177,6 +186,7 @@ def _simulate_chunk(loop, spec, tf, step, decimate, x0, pdraw, tol, guard=None):
         validate=False,
         where="audit",
         guard=guard,
+        backend=backend,
     )
     Y = {r: res.signal(name) for r, name in sig.items()}
     settle = {r: res.metrics[f"settle_{sig[r]}"] for r in spec.settle}
@@ -342,6 +352,7 @@ def audit(
     out: str | os.PathLike | None = None,
     resume: bool = False,
     max_seconds: float | None = None,
+    backend: str | None = None,
 ) -> AuditResult:
     r"""Audit a design's settling-time bounds against N simulated runs.
 
@@ -403,6 +414,12 @@ def audit(
         time of the first chunk's first steps (for at least 25 ms) times the steps and
         the chunks (the per-run analysis, a few per cent of an audit, is not counted);
         a longer audit is refused after those steps. The progress bar shows it.
+    backend : {'numpy', 'jax', 'auto'}, optional
+        The engine of the batches, as in :func:`rovctl.simulate_batch`; default None: the
+        configured default (``rovctl.config.defaults['backend']``, ``'auto'`` unless
+        set). Chosen once, before the first chunk: ``'auto'`` warns once when the loop
+        cannot be compiled (the compiled engine does not keep rates nor values at a
+        settling sample yet, which every design's audit reads).
 
     Returns
     -------
@@ -453,6 +470,7 @@ def audit(
         )
 
     caught: list[str] = []
+    rates = _kept(spec)[1]
     with warnings.catch_warnings(record=True) as wlist:
         warnings.simplefilter("always", TheoremConditionWarning)
         loop = spec.build()
@@ -461,6 +479,10 @@ def audit(
         x0 = {where[k][1]: v for k, v in drawn.items() if where[k][0] == "x0"}
         pdraw = {where[k][1]: v for k, v in drawn.items() if where[k][0] == "param"}
         plan.resolve_params(pdraw or None, batch=True, where="ranges")  # every draw, once
+    ext = ExternalInputs(plan.input_labels, 0.0, None)
+    engine = engine_for(backend, plan, ext, "audit", rates, _reaching_capture(spec))
+    with warnings.catch_warnings(record=True) as more:
+        warnings.simplefilter("always", TheoremConditionWarning)
         fingerprint = {
             "design": loop_identity(
                 design if isinstance(design, ct.InputOutputSystem) else spec.name, plan
@@ -475,6 +497,7 @@ def audit(
             "t_final": tf,
             "dt": step,
             "decimate": decimate,
+            "backend": "numpy" if engine == "numpy" else "jax",
             "versions": package_versions(),
         }
         with open_journal(out, resume=resume, kind="audit", fingerprint=fingerprint) as journal:
@@ -492,13 +515,13 @@ def audit(
                 drawn,
                 tol_used,
                 progress,
-                (journal, limit),
+                (journal, limit, engine),
             )
     replayed = [
         (getattr(builtins, name, DeprecationWarning) if dep else Warning, message)
         for name, dep, message in chunk_warnings
     ]
-    for category, message in [(w.category, w.message) for w in wlist] + replayed:
+    for category, message in [(w.category, w.message) for w in wlist + more] + replayed:
         if issubclass(category, DeprecationWarning):
             warnings.warn(message, category, stacklevel=2)
             continue
@@ -544,15 +567,16 @@ def _audit_runs(
 ):
     """Simulate and analyse the runs chunk by chunk, or read them back from the journal.
 
-    ``jl`` is ``(journal, limit)``: the first chunk simulated carries the cost guard
-    (:mod:`rovctl.engine.cost`), whose first steps estimate the audit's remaining chunks.
+    ``jl`` is ``(journal, limit, backend)``: the first chunk simulated carries the cost
+    guard (:mod:`rovctl.engine.cost`), whose first steps estimate the audit's remaining
+    chunks; every chunk runs on `backend`.
 
     Returns ``(entries, envelopes, time, warnings, resumed)``: the per-run entries, the
     envelope rows, the sample times, the warnings the chunks raised (``[category name,
     is a DeprecationWarning, message]``, in order; a chunk read back gives the ones it
     raised when it ran) and the number of chunks read back.
     """
-    journal, limit = jl
+    journal, limit, backend = jl
     done = {r["chunk"]: r for r in journal.records}
     records = []
     bar = progress_bar(progress, n, "audit", "run")
@@ -565,7 +589,19 @@ def _audit_runs(
                 sl = slice(start, min(n, start + chunk_size))
                 with warnings.catch_warnings(record=True) as caught:
                     rec = _audit_chunk(
-                        spec, loop, plan, sl, tf, step, decimate, x0, pdraw, drawn, tol, guard
+                        spec,
+                        loop,
+                        plan,
+                        sl,
+                        tf,
+                        step,
+                        decimate,
+                        x0,
+                        pdraw,
+                        drawn,
+                        tol,
+                        guard,
+                        backend,
                     )
                 guard = None  # the first simulated chunk only
                 rec["chunk"] = k
@@ -589,14 +625,16 @@ def _warning_record(w: warnings.WarningMessage) -> list:
 
 
 def _audit_chunk(
-    spec, loop, plan, sl, tf, step, decimate, x0, pdraw, drawn, tol, guard=None
+    spec, loop, plan, sl, tf, step, decimate, x0, pdraw, drawn, tol, guard=None, backend=None
 ) -> dict:
     """Simulate and analyse the runs of one chunk (rows `sl`); return its journal record."""
     analyze = ANALYZERS[spec.kind]
     start = sl.start
     cx0 = {k: v[sl] for k, v in x0.items()}
     cpar = {k: v[sl] for k, v in pdraw.items()}
-    res, Y, settle = _simulate_chunk(loop, spec, tf, step, decimate, cx0, cpar, tol, guard)
+    res, Y, settle = _simulate_chunk(
+        loop, spec, tf, step, decimate, cx0, cpar, tol, guard, backend
+    )
     time = res.time
     blk, _, per_run = plan.resolve_params(cpar or None, batch=True, validate=False)
     (own, own_keys), (plant, plant_keys) = _block_params(plan, blk, per_run, spec)

@@ -30,7 +30,9 @@ from ...blocks.controllers.ntsmc import CONTROLLERS, ControllerDesign
 from ...blocks.plants import rov_pitch_plant
 from ...core import validation as V
 from ...engine.batch import AUTO, check_settings, run_batch
+from ...engine.compiled import engine_for
 from ...engine.cost import PilotDone
+from ...engine.inputs import ExternalInputs
 from ...engine.sweeps import PoolRunner
 from ..registry import CATALOG, CONTROLLER_RANGES
 
@@ -457,6 +459,7 @@ def _run_part(spec, x0, params, settings):
         validate=False,
         where="tune",
         guard=settings.get("guard"),  # a pilot's (rovctl.engine.cost), in-process only
+        backend=settings["backend"],
     )
     return dict(res.metrics), res.finite
 
@@ -478,6 +481,7 @@ def _initial_part(spec, x0, params, settings):
         progress=False,
         validate=False,
         where="tune",
+        backend="numpy",  # one step: nothing to compile for
     )
     return np.stack([res.signal(n)[:, 0] for n in names])
 
@@ -723,8 +727,14 @@ def setup(
     n_batch,
     executor,
     parts,
+    backend=None,
 ):
-    """Check everything but the search settings; return ``(context, ranges, settings)``."""
+    """Check everything but the search settings; return ``(context, ranges, settings)``.
+
+    The engine of the batches is chosen here, once (``backend``: as in
+    :func:`rovctl.simulate_batch`, None for the configured default; ``'auto'`` warns
+    once when the loop cannot be compiled) and kept in ``settings['backend']``.
+    """
     if ranges is None:
         ranges = dict(CONTROLLER_RANGES) if isinstance(spec, str) else {}
     scen_ranges = _check_ranges(plan, ranges, names)
@@ -768,6 +778,7 @@ def setup(
         "control": st.control,
         "settling": dict(st.settling),
         "tol": tol,
+        "backend": engine_for(backend, plan, ExternalInputs(plan.input_labels, 0.0, None), "tune"),
     }
     n_parts = 1 if executor in (None, "serial") else (os.cpu_count() or 1)
     if parts is not None:

@@ -285,6 +285,7 @@ def tune(
     out: str | os.PathLike | None = None,
     resume: bool = False,
     max_seconds: float | None = None,
+    backend: str | None = None,
 ) -> TuneResult:
     r"""Tune gains for the best worst-case (or quantile) criterion over many scenarios.
 
@@ -406,6 +407,12 @@ def tune(
         short, a pilot (the first steps of a part of a population's batch) times a step;
         the estimate counts every generation and the validation as one batch each (an
         upper bound: the search may stop early). Longer is refused before any batch.
+    backend : {'numpy', 'jax', 'auto'}, optional
+        The engine of the batches, as in :func:`rovctl.simulate_batch`; default None: the
+        configured default (``rovctl.config.defaults['backend']``, ``'auto'`` unless
+        set), chosen once before the first batch (``'auto'`` warns once when the loop
+        cannot be compiled). The compiled engine compiles once per batch shape: the
+        generations' batches, then the best member's and the validation's.
 
     Returns
     -------
@@ -462,6 +469,7 @@ def tune(
         n_batch=popsize * S,
         executor=executor,
         parts=parts,
+        backend=backend,
     )
     obj, cons, fixed, tol = ctx.objective, ctx.constraints, ctx.fixed, ctx.settings["tol"]
     draws, vdraws = draw(scen_ranges, S, seed), draw(scen_ranges, nv, vseed)
@@ -567,6 +575,7 @@ def evaluate_gains(
     tol: float = 1e-3,
     executor=None,
     parts: int | None = None,
+    backend: str | None = None,
 ) -> dict | list[dict]:
     r"""Evaluate given gains over scenarios as :func:`tune` does, in one batch.
 
@@ -608,6 +617,8 @@ def evaluate_gains(
         Where the parts run, as in :func:`tune`.
     parts : int, optional
         Split the scenarios into this many tasks, >= 1.
+    backend : {'numpy', 'jax', 'auto'}, optional
+        The engine, as in :func:`tune`.
 
     Returns
     -------
@@ -663,6 +674,7 @@ def evaluate_gains(
         n_batch=len(rows) * S,
         executor=executor,
         parts=parts,
+        backend=backend,
     )
     close = _open_pool(ctx, executor, spec)
     try:
