@@ -4,8 +4,10 @@ JAX starts threads when it loads, and a process with threads must not fork (JAX 
 that the child can deadlock). The suite's workers fork process pools (sweeps, tunings,
 the worker-kill tests), so the checks that load JAX, ``tests/isolated/compiled_checks.py``
 (the compiled engine against the NumPy engine to 1e-9 on every design's loop, the
-observers, a user's block, every solver, non-finite runs, the refusals), run here in a
-fresh ``python -m pytest`` instead, one process that exits when they are done.
+observers, a user's block, every solver, non-finite runs, the refusals) and
+``tests/isolated/backend_checks.py`` (the default backend 'auto', ``simulate`` compiled,
+the cost guard on the compiled path), run here in a fresh ``python -m pytest`` instead,
+one process that exits when they are done.
 """
 
 import os
@@ -16,6 +18,8 @@ import sys
 import pytest
 
 HERE = pathlib.Path(__file__).parent
+CHECKS = ("compiled_checks.py", "backend_checks.py")
+"""The files of tests/isolated/ (the default backend is not pinned there: 'auto')."""
 
 
 @pytest.mark.xdist_group("jax")
@@ -27,7 +31,7 @@ def test_compiled_engine_checks_pass_in_their_own_interpreter():
     }
     cmd = [sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", "-n", "0"]
     run = subprocess.run(
-        [*cmd, "-o", "addopts=", str(HERE / "isolated" / "compiled_checks.py")],
+        [*cmd, "-o", "addopts=", *(str(HERE / "isolated" / f) for f in CHECKS)],
         cwd=HERE.parent,
         env=env,
         capture_output=True,

@@ -145,10 +145,12 @@ def test_cli_sweep_json_csv_and_errors(capsys, quiet):
     assert main([*args, "--executor", "serial", "--chunk-size", "3"]) == 0
     data = json.loads(capsys.readouterr().out)
     assert set(data) == {"loop", "t_final", "dt", "solver", "seed", "vary", "n_runs", "runs"} | {
+        "backend",
         "pool_restarts",
         "retried_chunks",
         "resumed_chunks",
     }
+    assert data["backend"] == "numpy"  # the suite pins the default backend (conftest.py)
     assert data["pool_restarts"] == 0 and data["retried_chunks"] == 0
     assert data["resumed_chunks"] == 0
     assert data["n_runs"] == 4 and data["vary"]["plant_theta"] == {"uniform": [4.0, 6.0]}

@@ -227,6 +227,7 @@ def test_unknown_backend():
 def test_without_jax(monkeypatch):
     monkeypatch.setitem(sys.modules, "jax", None)
     monkeypatch.setattr(rovctl.core.backend, "_JAX", None)
+    monkeypatch.setattr(compiled, "_NO_JAX_SAID", [False])  # said once per process
     blk = rovctl.blocks.sig_half_system()
     with pytest.raises(ImportError, match=r"pip install 'rovctl\[jax\]'"):
         rovctl.simulate_batch(blk, 0.1, x0={"x": [1.0]}, backend="jax")
