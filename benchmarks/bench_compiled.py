@@ -18,7 +18,18 @@ best of ``--repeat`` calls, wall clock and CPU time of this process (on a shared
 the CPU time is the steadier figure); the load average is printed with them. The
 engines' IAE_e1 must agree to 1e-9.
 
-Run: ``python benchmarks/bench_compiled.py [--runs 1000] [--repeat 2] [--devices N]``.
+``--studies`` runs instead (e): the jobs whose default is ``backend='auto'``, each
+with ``'numpy'`` and ``'auto'`` side by side, wall clock end to end (compilation
+included): ``rovctl reproduce``'s parts (``--reproduce table-5.1,observer,...``; default
+table-5.1, the thesis's four 20 s runs), an audit of ``--audit-runs`` runs of NTSMC1 (20 s
+each; it falls back to NumPy: the compiled engine keeps no values at a settling sample
+yet, which the audit reads), and a tuning of ``--tune-generations`` generations x
+population 15 x ``--tune-scenarios`` scenarios on the thesis case (20 s horizon),
+serially. Targets of issue 20 beside them: reproduce (all) <= 20 s, a 10,000-run audit
+<= 60 s, the full tuning serially <= 4 min.
+
+Run: ``python benchmarks/bench_compiled.py [--runs 1000] [--repeat 2] [--devices N]``;
+``python benchmarks/bench_compiled.py --studies [--reproduce all] [--audit-runs 200]``.
 """
 
 import argparse
@@ -33,6 +44,11 @@ def _args():
     ap.add_argument("--runs", type=int, default=1000, help="size of the large batch")
     ap.add_argument("--devices", type=int, default=0, help="CPU devices to ask JAX for")
     ap.add_argument("--repeat", type=int, default=2)
+    ap.add_argument("--studies", action="store_true", help="(e): reproduce, audit, tune")
+    ap.add_argument("--reproduce", default="table-5.1", help="parts, comma-separated, or all")
+    ap.add_argument("--audit-runs", type=int, default=200)
+    ap.add_argument("--tune-generations", type=int, default=1)
+    ap.add_argument("--tune-scenarios", type=int, default=20)
     return ap.parse_args()
 
 
@@ -143,5 +159,56 @@ def main():
     print(f"IAE_e1, compiled vs NumPy: largest relative difference {max(agree):.1e}")
 
 
+def wall(fn):
+    """Return (wall s, CPU s) of one call of `fn`."""
+    t0, c0 = time.perf_counter(), time.process_time()
+    fn()
+    return time.perf_counter() - t0, time.process_time() - c0
+
+
+def studies():
+    """(e) The jobs whose default is 'auto': 'numpy' and 'auto' side by side, end to end."""
+    from rovctl.studies import observer, thesis
+    from rovctl.studies.registry import CONTROLLER_RANGES
+    from rovctl.studies.tuning import mismatch_ranges
+
+    warnings.simplefilter("ignore", rovctl.TheoremConditionWarning)
+    warnings.simplefilter("ignore", rovctl.core.BackendFallbackWarning)
+    print(f"(e) jobs whose default is backend='auto'; jax {jax.__version__}, {jax.devices()},")
+    print(f"    load average {os.getloadavg()}; wall / CPU s, compilation included")
+    parts = ["table-5.1", "observer", "output-feedback"]
+    parts = parts if ARGS.reproduce == "all" else ARGS.reproduce.split(",")
+    reproduce = {
+        "table-5.1": lambda b: thesis.reproduce_table_5_1(backend=b),
+        "observer": lambda b: observer.reproduce_observer(backend=b),
+        "output-feedback": lambda b: observer.reproduce_output_feedback(backend=b),
+    }
+    jobs = {f"reproduce {name}": reproduce[name] for name in parts}
+    n_a, gens, scen = ARGS.audit_runs, ARGS.tune_generations, ARGS.tune_scenarios
+    ranges = {**CONTROLLER_RANGES, **mismatch_ranges(0.2)}
+    jobs[f"audit ntsmc1, {n_a} runs"] = lambda b: rovctl.audit("ntsmc1", n_a, 0, backend=b)
+    jobs[f"tune ntsmc1, {gens} gen x 15 x {scen} scen"] = lambda b: rovctl.tune(
+        "ntsmc1",
+        {"controller.k": (0.5, 3.0), "controller.eta1": (0.5, 3.0)},
+        objective="itae",
+        scenarios=scen,
+        validation=scen,
+        ranges=ranges,
+        generations=gens,
+        popsize=15,
+        seed=0,
+        executor="serial",
+        backend=b,
+    )
+    for name, job in jobs.items():
+        wn, cn = wall(lambda job=job: job("numpy"))
+        wa, ca = wall(lambda job=job: job("auto"))
+        print(
+            f"  {name:36s} numpy {wn:7.1f} / {cn:7.1f}   auto {wa:7.1f} / {ca:7.1f}   "
+            f"auto/numpy {wa / wn:.2f}"
+        )
+    print(f"  load average now {os.getloadavg()}")
+
+
 if __name__ == "__main__":
-    main()
+    studies() if ARGS.studies else main()

@@ -37,7 +37,6 @@ from ...core.journal import array_digest, identity, open_journal, package_versio
 from ...core.progress import progress_bar
 from ...core.records import Exportable, jsonable
 from ...core.validation import TheoremConditionWarning
-from ...engine.batch import run_batch
 from ...engine.compiled import engine_for
 from ...engine.cost import CostGuard, check_max_seconds
 from ...engine.inputs import ExternalInputs
@@ -59,7 +58,16 @@ from ..registry import (
 )
 from .draws import audit_spec, check_ranges, check_tol, draw_runs
 from .reports import format_audit, format_bounds_report, format_bounds_table
-from .runs import ANALYZERS, Chunk, error_envelope_signal, error_signals
+from .runs import (
+    ANALYZERS,
+    Chunk,
+    _kept,
+    _reaching_capture,
+    _reaching_values,
+    _simulate_chunk,
+    error_envelope_signal,
+    error_signals,
+)
 
 __all__ = [
     "AUDIT_DESIGNS",
@@ -157,59 +165,6 @@ def _block_params(plan: LoopPlan, blk_params: list[dict], per_run, spec: AuditDe
         return blk_params[i], {k for j, k in per_run if j == i}
 
     return part(spec.block or plan.names[0]), part(spec.plant)
-
-
-def _kept(spec: AuditDesign) -> tuple[list[str], list[str]]:
-    """Return the signals an audit keeps: ``(outputs, rates)``."""
-    names = list(dict.fromkeys(spec.signals.values()))
-    outputs = [n for n in names if rated_signal(n) is None]
-    return outputs, [rated_signal(n) for n in names if rated_signal(n) is not None]
-
-
-def _simulate_chunk(loop, spec, tf, step, decimate, x0, pdraw, tol, guard=None, backend=None):
-    sig = spec.signals
-    outputs, rates = _kept(spec)
-    res = run_batch(
-        loop,
-        tf,
-        x0=x0 or None,
-        params=pdraw or None,
-        dt=step,
-        outputs=outputs,
-        rates=rates,
-        decimate=decimate,
-        errors=(),
-        control=None,
-        settling={sig[r]: tol[r] for r in spec.settle},
-        at_settle=_reaching_capture(spec),
-        progress=False,
-        validate=False,
-        where="audit",
-        guard=guard,
-        backend=backend,
-    )
-    Y = {r: res.signal(name) for r, name in sig.items()}
-    settle = {r: res.metrics[f"settle_{sig[r]}"] for r in spec.settle}
-    return res, Y, settle
-
-
-def _reaching_capture(spec: AuditDesign) -> dict | None:
-    """Return what a controller's bounds read at the reaching time: e1, e2 and s."""
-    if spec.kind is not AuditKind.CONTROLLER:
-        return None
-    sig = spec.signals
-    return {sig["s"]: [sig["e1"], sig["e2"], sig["s"]]}
-
-
-def _reaching_values(spec: AuditDesign, res) -> dict | None:
-    """Return ``{'e1', 'e2', 's'}`` at the reaching time, per run, from the metrics."""
-    at = _reaching_capture(spec)
-    if at is None:
-        return None
-    ((s, names),) = at.items()
-    return {
-        r: res.metrics[f"{y}_at_settle_{s}"] for r, y in zip(("e1", "e2", "s"), names, strict=True)
-    }
 
 
 def bound_holds(measured: float, bound: float | None, t_final: float) -> bool | None:

@@ -43,8 +43,10 @@ from ...blocks.controllers.ntsmc import (
     surface_terms,
 )
 from ...core.backend import ARRAY
+from ...engine.batch import run_batch
+from ...engine.replay import rated_signal
 from ...engine.solvers import ODE4, rk_step
-from ..registry import AuditKind
+from ..registry import AuditDesign, AuditKind
 
 __all__ = [
     "ANALYZERS",
@@ -527,3 +529,59 @@ def error_envelope_signal(kind: str, Y: dict) -> np.ndarray:
     for e in errs[1:]:
         out = np.maximum(out, np.abs(e))
     return out
+
+
+# --- simulating a chunk of runs ------------------------------------------------------
+
+
+def _kept(spec: AuditDesign) -> tuple[list[str], list[str]]:
+    """Return the signals an audit keeps: ``(outputs, rates)``."""
+    names = list(dict.fromkeys(spec.signals.values()))
+    outputs = [n for n in names if rated_signal(n) is None]
+    return outputs, [rated_signal(n) for n in names if rated_signal(n) is not None]
+
+
+def _simulate_chunk(loop, spec, tf, step, decimate, x0, pdraw, tol, guard=None, backend=None):
+    sig = spec.signals
+    outputs, rates = _kept(spec)
+    res = run_batch(
+        loop,
+        tf,
+        x0=x0 or None,
+        params=pdraw or None,
+        dt=step,
+        outputs=outputs,
+        rates=rates,
+        decimate=decimate,
+        errors=(),
+        control=None,
+        settling={sig[r]: tol[r] for r in spec.settle},
+        at_settle=_reaching_capture(spec),
+        progress=False,
+        validate=False,
+        where="audit",
+        guard=guard,
+        backend=backend,
+    )
+    Y = {r: res.signal(name) for r, name in sig.items()}
+    settle = {r: res.metrics[f"settle_{sig[r]}"] for r in spec.settle}
+    return res, Y, settle
+
+
+def _reaching_capture(spec: AuditDesign) -> dict | None:
+    """Return what a controller's bounds read at the reaching time: e1, e2 and s."""
+    if spec.kind is not AuditKind.CONTROLLER:
+        return None
+    sig = spec.signals
+    return {sig["s"]: [sig["e1"], sig["e2"], sig["s"]]}
+
+
+def _reaching_values(spec: AuditDesign, res) -> dict | None:
+    """Return ``{'e1', 'e2', 's'}`` at the reaching time, per run, from the metrics."""
+    at = _reaching_capture(spec)
+    if at is None:
+        return None
+    ((s, names),) = at.items()
+    return {
+        r: res.metrics[f"{y}_at_settle_{s}"] for r, y in zip(("e1", "e2", "s"), names, strict=True)
+    }
