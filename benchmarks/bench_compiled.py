@@ -29,7 +29,8 @@ serially. Targets of issue 20 beside them: reproduce (all) <= 20 s, a 10,000-run
 <= 60 s, the full tuning serially <= 4 min.
 
 Run: ``python benchmarks/bench_compiled.py [--runs 1000] [--repeat 2] [--devices N]``;
-``python benchmarks/bench_compiled.py --studies [--reproduce all] [--audit-runs 200]``.
+``python benchmarks/bench_compiled.py --studies [--reproduce all] [--audit-runs 200]
+[--tune-generations 1]`` (0 runs or generations: skip that job).
 """
 
 import argparse
@@ -186,8 +187,9 @@ def studies():
     jobs = {f"reproduce {name}": reproduce[name] for name in parts}
     n_a, gens, scen = ARGS.audit_runs, ARGS.tune_generations, ARGS.tune_scenarios
     ranges = {**CONTROLLER_RANGES, **mismatch_ranges(0.2)}
-    jobs[f"audit ntsmc1, {n_a} runs"] = lambda b: rovctl.audit("ntsmc1", n_a, 0, backend=b)
-    jobs[f"tune ntsmc1, {gens} gen x 15 x {scen} scen"] = lambda b: rovctl.tune(
+    if n_a:
+        jobs[f"audit ntsmc1, {n_a} runs"] = lambda b: rovctl.audit("ntsmc1", n_a, 0, backend=b)
+    tune = lambda b: rovctl.tune(  # noqa: E731
         "ntsmc1",
         {"controller.k": (0.5, 3.0), "controller.eta1": (0.5, 3.0)},
         objective="itae",
@@ -200,6 +202,8 @@ def studies():
         executor="serial",
         backend=b,
     )
+    if gens:
+        jobs[f"tune ntsmc1, {gens} gen x 15 x {scen} scen"] = tune
     for name, job in jobs.items():
         wn, cn = wall(lambda job=job: job("numpy"))
         wa, ca = wall(lambda job=job: job("auto"))
