@@ -118,3 +118,14 @@ def test_backend_flag_choices(capsys):
     assert main(["sweep", "ntsmc1", "--vary", "b=2", "--backend", "gpu"]) == 2
     err = capsys.readouterr().err
     assert "--backend" in err and "'numpy', 'jax', 'auto'" in err
+
+
+def test_a_compiled_sweep_builds_its_loop_once_per_worker(quiet):
+    # a worker keeps the loop of a spec (its plan holds the compiled program); the NumPy
+    # path builds it for each chunk as before
+    from rovctl.engine import sweeps
+
+    assert sweeps._kept_loop("ntsmc1") is sweeps._kept_loop("ntsmc1")
+    assert sweeps._build_loop("ntsmc1") is not sweeps._build_loop("ntsmc1")
+    loop = rovctl.blocks.sig_half_system()
+    assert sweeps._kept_loop(loop) is loop

@@ -179,6 +179,29 @@ def check_picklable(spec, executor, what: str = "loop_spec") -> None:
         ) from None
 
 
+_LOOPS: dict = {}
+"""Loops built from a spec in this (worker) process, by spec: a compiled program is kept
+on its loop's plan, so a worker that built the loop again for every chunk would compile
+it again for every chunk."""
+
+
+def _kept_loop(loop_spec):
+    """Return the loop of a spec, built once per process (a loop object is itself)."""
+    if isinstance(loop_spec, ct.InputOutputSystem):
+        return loop_spec
+    try:
+        return _LOOPS[loop_spec]
+    except (KeyError, TypeError):
+        loop = _build_loop(loop_spec)
+    try:
+        if len(_LOOPS) >= 8:
+            _LOOPS.pop(next(iter(_LOOPS)))
+        _LOOPS[loop_spec] = loop
+    except TypeError:  # an unhashable spec: built every time
+        pass
+    return loop
+
+
 def _run_chunk(loop_spec, x0, params, settings):
     """Run one chunk (executed in a worker); values were validated by :func:`sweep`.
 
@@ -186,8 +209,9 @@ def _run_chunk(loop_spec, x0, params, settings):
     issued once by the sweep, and the chunk runs without validating. ``settings['guard']``
     (in-process only) times it: a pilot (:mod:`rovctl.engine.cost`).
     """
+    compiled = settings["backend"] != "numpy"
     return run_batch(
-        _build_loop(loop_spec),
+        _kept_loop(loop_spec) if compiled else _build_loop(loop_spec),
         settings["t_final"],
         n_runs=None,
         x0=x0 or None,
