@@ -5,7 +5,9 @@ On the NTSMC1 thesis loop (``thesis_loop("ntsmc1")``: 20 s at dt = 1e-3, ode4), 
 (a) compilation: the first ``simulate_batch(..., backend='jax')`` call of a program
     less a second, compiled call of it (target <= 3 s);
 (b) one run with every output kept: compiled vs ``rovctl.simulate`` (python-control's
-    path) vs the NumPy batch engine with n_runs=1 (target <= 50 ms);
+    path) vs the NumPy batch engine with n_runs=1 (target <= 50 ms), and
+    ``rovctl.simulate(..., backend='jax')`` (the same run returned as a
+    ``TimeResponseData``);
 (c) 20 runs, metrics only: compiled vs NumPy (target <= 0.3 s);
 (d) 1000 runs, metrics only: time per run, compiled vs NumPy (target <= 0.8x).
 
@@ -118,14 +120,20 @@ def main():
     print("(b) one run, every output kept")
     wj, cj, rj = timed(batch(loop, 1, "jax", False), r)
     wn, cn, rn = timed(batch(loop, 1, "numpy", False), r)
-    ws, cs, _ = timed(lambda: rovctl.simulate(loop, T_FINAL, dt=DT), 1)
+    ws, cs, resp = timed(lambda: rovctl.simulate(loop, T_FINAL, dt=DT), 1)
+    timed(lambda: rovctl.simulate(loop, T_FINAL, dt=DT, backend="jax"), 1)  # compiles
+    wsj, csj, respj = timed(lambda: rovctl.simulate(loop, T_FINAL, dt=DT, backend="jax"), r)
     row("compiled (backend='jax')", wj, cj)
+    row("rovctl.simulate(backend='jax'), a TimeResponseData", wsj, csj)
     row("NumPy batch engine, n_runs=1", wn, cn)
     row("rovctl.simulate (python-control)", ws, cs)
     print(f"  simulate / compiled: {ws / wj:.0f}x wall; NumPy / compiled: {wn / wj:.0f}x wall")
     agree = [
         float(np.max(np.abs(rj.metrics["IAE_e1"] - rn.metrics["IAE_e1"]) / rn.metrics["IAE_e1"]))
     ]
+    scale = np.abs(resp.outputs).max(axis=1, keepdims=True)
+    diff = float((np.abs(respj.outputs - resp.outputs) / scale).max())
+    print(f"  simulate compiled vs python-control: largest difference {diff:.1e} of each range")
 
     print("(c) 20 runs, metrics only")
     w20, c20, r20 = timed(batch(loop, 20, "jax", True), r)
