@@ -131,7 +131,7 @@ def main():
     agree = [
         float(np.max(np.abs(rj.metrics["IAE_e1"] - rn.metrics["IAE_e1"]) / rn.metrics["IAE_e1"]))
     ]
-    scale = np.abs(resp.outputs).max(axis=1, keepdims=True)
+    scale = np.maximum(np.abs(resp.outputs).max(axis=1, keepdims=True), 1e-300)
     diff = float((np.abs(respj.outputs - resp.outputs) / scale).max())
     print(f"  simulate compiled vs python-control: largest difference {diff:.1e} of each range")
 
