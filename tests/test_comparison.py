@@ -51,7 +51,11 @@ def test_cli_reproduce_baselines_wiring(monkeypatch, capsys):
     # the full study takes about two minutes; the wiring is checked on a small one
     real = C.compare_designs
     monkeypatch.setattr(
-        C, "compare_designs", lambda progress=None: real(("pid",), t_final=0.5, progress=False)
+        C,
+        "compare_designs",
+        lambda progress=None, backend=None: real(
+            ("pid",), t_final=0.5, progress=False, backend=backend
+        ),
     )
     assert main(["reproduce", "baselines", "--format", "json"]) == 0
     data = json.loads(capsys.readouterr().out)

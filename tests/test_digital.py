@@ -212,13 +212,14 @@ def test_digital_study_bad_input(kwargs, needle):
 
 def test_cli_reproduce_digital_wiring(monkeypatch, capsys, tmp_path, quiet):
     real = D.digital_study
-    monkeypatch.setattr(
-        D,
-        "digital_study",
-        lambda progress=None: real(
-            ("pid",), (5e-2,), variants=("ideal", "delay"), t_final=5.5, dt=1e-2, progress=False
-        ),
-    )
+    seen = []
+
+    def small(progress=None, backend=None):
+        seen.append(backend)
+        kw = dict(variants=("ideal", "delay"), t_final=5.5, dt=1e-2, progress=False)
+        return real(("pid",), (5e-2,), backend=backend, **kw)
+
+    monkeypatch.setattr(D, "digital_study", small)
     argv = ["reproduce", "digital", "--format", "json", "--quiet", "--plots", str(tmp_path)]
     assert main(argv) == 0
     data = json.loads(capsys.readouterr().out)
@@ -226,8 +227,9 @@ def test_cli_reproduce_digital_wiring(monkeypatch, capsys, tmp_path, quiet):
     assert data["runs"]["pid"]["ideal"][0]["bounds"] is None  # a baseline has none
     names = sorted(p.name for p in tmp_path.iterdir())
     assert "digital_responses.png" in names and "digital_IAE_e1.png" in names
-    assert main(["reproduce", "digital", "--quiet"]) == 0
+    assert main(["reproduce", "digital", "--quiet", "--backend", "numpy"]) == 0
     assert "pid" in capsys.readouterr().out
+    assert seen == [None, "numpy"]  # the configured default, then the flag's
 
 
 @pytest.mark.parametrize(
