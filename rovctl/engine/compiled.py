@@ -229,7 +229,8 @@ def engine_for(backend: str | None, plan, ext, where: str, rates=(), at_settle=N
     backend : str or None
         One of :data:`BACKENDS`, or None for the configured default.
     plan, ext, where, rates, at_settle
-        As :func:`_choose` takes them.
+        The loop's plan, its external inputs, the caller's name for messages, the
+        rates and the values at a settling sample asked for.
 
     Returns
     -------
