@@ -148,9 +148,17 @@ def test_bad_input():
 def test_cli_wiring_json(failed_run, monkeypatch, capsys):
     import rovctl.studies.bluerov2 as B
 
-    monkeypatch.setattr(B, "reproduce_bluerov2", lambda progress=None: failed_run)
+    seen = {}
+
+    def stub(progress=None, backend=None):
+        seen["backend"] = backend
+        return failed_run
+
+    monkeypatch.setattr(B, "reproduce_bluerov2", stub)
     # the figures are drawn by the gallery example (tests/test_examples.py), not here
-    assert main(["reproduce", "bluerov2", "--format", "json", "--quiet"]) == 0
+    args = ["reproduce", "bluerov2", "--format", "json", "--quiet", "--backend", "numpy"]
+    assert main(args) == 0
+    assert seen["backend"] == "numpy"  # the CLI passes its flag through
     data = json.loads(capsys.readouterr().out)
     assert set(data) == {"settings", "allocation", "runs", "seconds"}  # no time series
     assert data["runs"]["failed"]["station"]["lqr"]["peak"] > 0

@@ -161,7 +161,7 @@ def _cmd_reproduce(args) -> int:
                 paths = save_figures(plot_digital(results), args.plots)
                 texts.append("\n".join(f"wrote {p}" for p in paths))
         if name == "bluerov2":
-            results = bluerov2.reproduce_bluerov2(progress=progress)
+            results = bluerov2.reproduce_bluerov2(progress=progress, backend=args.backend)
             payload[name] = jsonable({k: v for k, v in results.items() if k != "series"})
             texts.append(bluerov2.format_bluerov2(results))
             if args.plots:

@@ -333,6 +333,7 @@ def reproduce_bluerov2(
     dt: float = DT,
     keep_series: bool = True,
     progress: bool | None = None,
+    backend: str | None = None,
 ) -> dict:
     """Run every design in every scenario, healthy and with a failed thruster (module text).
 
@@ -360,6 +361,10 @@ def reproduce_bluerov2(
         ``eta``, ``eta_d``, ``f``, ``f_c``, ``tau_c``, ``tau``) for the figures.
     progress : bool, optional
         Progress bar on stderr (default: when stderr is a terminal).
+    backend : {'numpy', 'jax', 'auto'}, optional
+        The engine of the runs (:func:`rovctl.simulate_batch`'s `backend`); default None:
+        the configured default (``rovctl.config.defaults['backend']``, ``'auto'`` unless
+        set): compiled where the loop compiles, else the NumPy batch engine.
 
     Returns
     -------
@@ -425,6 +430,7 @@ def reproduce_bluerov2(
                         errors=None,
                         control=None,
                         progress=False,
+                        backend=backend,
                     )
                     for i, s in enumerate(group):
                         sig = {name: res.signal(name)[i] for name in kept}
