@@ -598,3 +598,24 @@ def test_pitch_near_the_euler_singularity_warns():
         bluerov2_heavy(x0=[0, 0, 0, 0, math.radians(88.0), 0, 0, 0, 0, 0, 0, 0])
     # the quaternion attitude has no singularity and does not warn
     bluerov2_heavy(attitude="quaternion", x0=[0, 0, 0, 0, math.radians(88.0), 0] + [0] * 6)
+
+
+def test_mass_inverse_closed_form_matches_linalg_for_floats_and_per_run_arrays():
+    # the block inverse (Schur complement, adjugate) against numpy.linalg.inv of M, with
+    # the CG off the origin (M not block-diagonal) and per-run arrays of mass and CG
+    from rovctl.blocks.vehicles.fossen import MassInverse
+
+    rng = np.random.default_rng(7)
+    p = dict(rovctl.bluerov2_heavy().params)
+    n = 5
+    q = dict(p, m=rng.uniform(10.0, 16.0, n), xg=rng.uniform(-0.1, 0.1, n), zg=0.03, yg=-0.02)
+    inv = MassInverse()(q)
+    for k in range(n):
+        qk = {key: (v[k] if isinstance(v, np.ndarray) else v) for key, v in q.items()}
+        got = np.array([[np.broadcast_to(e, (n,))[k] for e in row] for row in inv])
+        np.testing.assert_allclose(got, np.linalg.inv(mass_matrix(qk)), rtol=1e-12, atol=1e-15)
+    # CG at the origin: the off-diagonal blocks stay exact float zeros (no array work)
+    rows = MassInverse()(dict(p, m=rng.uniform(10.0, 16.0, n)))
+    assert all(
+        rows[i][j] == 0.0 and type(rows[i][j]) is float for i in range(3) for j in range(3, 6)
+    )

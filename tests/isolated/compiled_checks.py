@@ -288,3 +288,27 @@ def test_a_process_pool_does_not_fork_once_jax_is_loaded():
         assert pool._mp_context.get_start_method() == "spawn"
     finally:
         close()
+
+
+def test_vehicle_loop_compiles_and_equals_numpy():
+    # the 6-DOF vehicle loop (computed torque + FTSMC per DOF) with per-run model error,
+    # current and poses: the compiled program gives the NumPy engine's runs
+    from rovctl.blocks.vehicles import vehicle_controller, vehicle_loop
+
+    loop = vehicle_loop(vehicle_controller("ftsmc", warn=False))
+    rng = np.random.default_rng(3)
+    n = 3
+    opts = dict(
+        x0={"vehicle_x": rng.uniform(-1, 1, n), "vehicle_psi": rng.uniform(-0.5, 0.5, n)},
+        params={
+            "Vc_N": rng.uniform(-0.2, 0.2, n),
+            "controller.m_hat": rng.uniform(12, 15, n),
+            "controller.zg_hat": 0.01,
+        },
+        dt=5e-3,
+        outputs=["x", "psi", "tau_X", "a_psi"],
+        progress=False,
+    )
+    want = rovctl.simulate_batch(loop, 0.2, **opts)
+    got = rovctl.simulate_batch(loop, 0.2, backend="jax", **opts)
+    _assert_same(got, want)

@@ -373,7 +373,7 @@ def bluerov2_heavy(
         nu_r = [nu[i] - vc[i] for i in range(3)] + list(w)
         thrust = wrench(u, p)
         tau = [thrust[i] + u[k + 3 + i] for i in range(6)]
-        acc = relative_acceleration(p, nu_r, rot[2], tau, inverse_mass(p))
+        acc = relative_acceleration(p, nu_r, rot[2], tau, inverse_mass(p, m))
         wxc = cross(w, vc)  # d/dt nu_c = (-w x v_c^b, 0)
         dnu = [acc[i] - wxc[i] for i in range(3)] + acc[3:]
         if quaternion:

@@ -72,7 +72,7 @@ from ..controllers.baselines import lqr_controller, lqr_gain, lqr_law, pid_contr
 from ..controllers.fixed_time import ftsmc, ftsmc_law
 from ..controllers.ntsmc import CONTROLLERS, ControllerDesign, controller, design_step
 from .bluerov2 import BLUEROV2_PARAMETERS, MODEL_KEYS, check_vehicle_parameters
-from .fossen import DOF_NAMES, euler_entries, mass_entries, remembered
+from .fossen import DOF_NAMES, euler_entries, mass_entries, remembered, traced
 from .inverse_dynamics import body_velocity, computed_torque, ned_velocity
 
 __all__ = [
@@ -456,13 +456,14 @@ class _Derived:
         self.build = build
         self._entry: tuple | None = None
 
-    def __call__(self, p: Mapping):
-        """Return ``build`` of the values of ``p`` (remembered)."""
+    def __call__(self, p: Mapping, m):
+        """Return ``build`` of the values of ``p`` (remembered, but not while traced)."""
         values = tuple([p[k] for k in self.keys])
         if remembered(self._entry, values):
             return self._entry[1]
         out = self.build(values)
-        self._entry = (values, out)
+        if not traced(m):
+            self._entry = (values, out)
         return out
 
 
@@ -497,7 +498,7 @@ def _kernel(d: VehicleDesign, ns: int) -> Callable:
         else:
             eta_dot = u[6:12]
             nu = body_velocity(rot, eta[3], eta[4], eta_dot, m)
-        per_dof = dof_gains(p)
+        per_dof = dof_gains(p, m)
         dx, law_out, rest = [], [], []
         for i in range(6):
             ui = [eta[i], eta_dot[i], u[12 + i], u[18 + i], u[24 + i]]
@@ -510,7 +511,7 @@ def _kernel(d: VehicleDesign, ns: int) -> Callable:
         if d.key == "pid":
             tau = body_velocity(rot, eta[3], eta[4], law_out, m)  # tau = J^-1 F
         else:
-            hat, mass = vehicle(p)
+            hat, mass = vehicle(p, m)
             tau = computed_torque(hat, eta, nu, law_out, m, mass)
         y = tau + law_out
         for j in range(len(d.outputs)):

@@ -61,6 +61,7 @@ from types import SimpleNamespace
 import numpy as np
 
 from ...core.backend import SCALAR
+from .algebra import mass_inverse_entries, product, total
 
 __all__ = [
     "DOF_NAMES",
@@ -86,6 +87,7 @@ __all__ = [
     "restoring",
     "restoring_forces",
     "rigid_body_coriolis",
+    "traced",
 ]
 
 Signal = float | np.ndarray  # a float, or an array over the runs of a batch
@@ -119,20 +121,28 @@ def cross(a: Sequence, b: Sequence) -> list:
 def matvec(rows: Sequence[Sequence], x: Sequence) -> list:
     """Return :math:`Ax` for a matrix given as a list of rows (entries floats or arrays).
 
+    An entry that is the float 0.0 is left out and 1.0 multiplies by nothing (the
+    same sums, without an array operation per structural zero: the vehicle's
+    M^-1 and the Euler-rate matrix T have many); an all-zero row gives 0.0.
+
     Examples
     --------
     >>> matvec([[1.0, 2.0], [3.0, 4.0]], [1.0, 1.0])
     [3.0, 7.0]
     """
-    if len(x) == 3:
-        x0, x1, x2 = x
-        return [r[0] * x0 + r[1] * x1 + r[2] * x2 for r in rows]
-    if len(x) == 6:
-        x0, x1, x2, x3, x4, x5 = x
-        return [
-            r[0] * x0 + r[1] * x1 + r[2] * x2 + r[3] * x3 + r[4] * x4 + r[5] * x5 for r in rows
-        ]
-    return [sum([a * xi for a, xi in zip(row, x, strict=True)]) for row in rows]
+    out = []
+    for row in rows:
+        acc = None
+        for a, xi in zip(row, x, strict=True):
+            if a.__class__ is float:
+                if a == 0.0:
+                    continue
+                term = xi if a == 1.0 else a * xi
+            else:
+                term = a * xi
+            acc = term if acc is None else acc + term
+        out.append(0.0 if acc is None else acc)
+    return out
 
 
 def matvec_t(rows: Sequence[Sequence], x: Sequence) -> list:
@@ -361,17 +371,19 @@ def mass_entries(p: Mapping) -> list[list]:
     """
     mass = p["m"]
     r = _rg(p)
-    rr = r[0] * r[0] + r[1] * r[1] + r[2] * r[2]
+    rr = total([product(v, v) for v in r])
     ig = [p["Ix"], p["Iy"], p["Iz"]]
     s = [[0.0, -r[2], r[1]], [r[2], 0.0, -r[0]], [-r[1], r[0], 0.0]]  # S(r_g)
     rows = [[0.0] * 6 for _ in range(6)]
     for i in range(3):
         rows[i][i] = mass + p[_MA[i]]
         for j in range(3):
-            rows[i][3 + j] = -mass * s[i][j]
-            rows[3 + i][j] = mass * s[i][j]
-            # I_g - m S^2(r) = I_g + m (|r|^2 I - r r^T)
-            rows[3 + i][3 + j] = mass * ((rr if i == j else 0.0) - r[i] * r[j])
+            rows[i][3 + j] = product(-1.0, product(mass, s[i][j]))
+            rows[3 + i][j] = product(mass, s[i][j])
+            # I_g - m S^2(r) = I_g + m (|r|^2 I - r r^T); exact zeros stay floats
+            rows[3 + i][3 + j] = product(
+                mass, total([rr if i == j else 0.0, -product(r[i], r[j])])
+            )
         rows[3 + i][3 + i] = rows[3 + i][3 + i] + ig[i] + p[_MA[3 + i]]
     return rows
 
@@ -497,58 +509,52 @@ _MASS_KEYS = ("m", "Ix", "Iy", "Iz", "xg", "yg", "zg", *_MA)
 def remembered(entry: tuple | None, values: tuple) -> bool:
     """Return True when ``entry = (values', result)`` was computed for these ``values``.
 
-    Floats compare by value, a per-run array by identity (its owner keeps a reference,
-    so the identity cannot be reused): the check of every cache of a result that depends
-    on parameters only (:class:`MassInverse`, the vehicle controllers' gains).
+    Numbers compare by value, anything else (a per-run array, a traced value of the
+    compiled engine) by identity only (its owner keeps a reference, so the identity
+    cannot be reused): the check of every cache of a result that depends on parameters
+    only (:class:`MassInverse`, the vehicle controllers' gains). It never calls an
+    array's ``==``, so it is valid for every backend.
     """
     if entry is None:
         return False
-    try:  # a tuple compares identical entries without calling their __eq__
-        if entry[0] == values:
-            return True
-    except ValueError:  # an array of another identity: compared below
-        pass
-    return _same_values(entry[0], values)
-
-
-def _same_values(a: tuple, b: tuple) -> bool:
-    """Return True when two tuples of parameter values are equal (arrays: identical)."""
-    for x, y in zip(a, b, strict=True):
+    for x, y in zip(entry[0], values, strict=True):
         if x is y:
             continue
-        if isinstance(x, np.ndarray) or isinstance(y, np.ndarray) or x != y:
+        if not (isinstance(x, int | float) and isinstance(y, int | float) and x == y):
             return False
     return True
 
 
 class MassInverse:
-    r"""The entries of :math:`M^{-1}` (:func:`mass_entries`), computed once per parameter set.
+    r"""The entries of :math:`M^{-1}` (:func:`mass_inverse_entries`), once per parameter set.
 
     :math:`M` depends on the parameters only, so a simulation inverts it once: the
-    object remembers the values it last inverted for (a per-run array by identity; it
-    keeps a reference, so the identity cannot be reused) and returns the same entries
-    until they change. For per-run arrays the inverse is taken run by run
-    (:func:`numpy.linalg.inv` on the stacked matrices).
+    object remembers the values it last inverted for (:func:`remembered`: numbers by
+    value, a per-run array or a traced value by identity) and returns the same entries
+    until they change.
 
     Examples
     --------
     >>> inv = MassInverse()
     >>> p = dict(m=2.0, Ix=1.0, Iy=1.0, Iz=1.0, xg=0.0, yg=0.0, zg=0.0,
     ...          Ma_u=2.0, Ma_v=0.0, Ma_w=0.0, Ma_p=0.0, Ma_q=0.0, Ma_r=1.0)
-    >>> inv(p)[0][0], inv(p)[5][5]
-    (0.25, 0.5)
+    >>> inv(p)[0][0], inv(p)[5][5], inv(p)[0][5]
+    (0.25, 0.5, 0.0)
     """
 
     def __init__(self) -> None:
         self._entry: tuple | None = None  # (values, entries), replaced as one object
 
-    def __call__(self, p: Mapping) -> list[list]:
+    def __call__(self, p: Mapping, m: SimpleNamespace | None = None) -> list[list]:
         """Return the rows of :math:`M^{-1}` for the parameters ``p``.
 
         Parameters
         ----------
         p : mapping
-            Vehicle parameters (floats, or per-run arrays of one length).
+            Vehicle parameters (floats, per-run arrays of one length, or traced values).
+        m : namespace, optional
+            The kernel's backend: the compiled engine's (``m.name == 'jax'``) is never
+            cached (its traced values must not outlive their trace).
 
         Returns
         -------
@@ -557,20 +563,25 @@ class MassInverse:
         values = tuple([p[k] for k in _MASS_KEYS])
         if remembered(self._entry, values):
             return self._entry[1]
-        rows = mass_entries(dict(zip(_MASS_KEYS, values, strict=True)))
-        arrays = [v for v in values if isinstance(v, np.ndarray) and v.ndim > 0]
-        if not arrays:
-            inv = np.linalg.inv(np.array(rows, dtype=float)).tolist()
-        else:
-            n = arrays[0].shape[0]
-            stack = np.empty((n, 6, 6))
-            for i in range(6):
-                for j in range(6):
-                    stack[:, i, j] = rows[i][j]
-            full = np.linalg.inv(stack)
-            inv = [[full[:, i, j] for j in range(6)] for i in range(6)]
-        self._entry = (values, inv)
+        inv = mass_inverse_entries(mass_entries(dict(zip(_MASS_KEYS, values, strict=True))))
+        if not traced(m):
+            self._entry = (values, inv)
         return inv
+
+
+def traced(m: SimpleNamespace | None) -> bool:
+    """Return True for the compiled engine's backend, whose values no cache may keep.
+
+    Parameters
+    ----------
+    m : namespace or None
+        A backend of :mod:`rovctl.core.backend`.
+
+    Returns
+    -------
+    bool
+    """
+    return m is not None and getattr(m, "name", "") == "jax"
 
 
 def relative_acceleration(
