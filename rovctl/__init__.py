@@ -36,7 +36,7 @@ observer_theorem_bounds
 
 Studies
 =======
-bounds_report, audit, AuditResult, tune, TuneResult
+bounds_report, audit, AuditResult, tune, TuneResult, vehicle_audit, VehicleAuditResult
 
 Errors and warnings
 ===================
@@ -82,7 +82,15 @@ from .engine import (
     simulate_batch,
     sweep,
 )
-from .studies import AuditResult, TuneResult, audit, bounds_report, tune
+from .studies import (
+    AuditResult,
+    TuneResult,
+    VehicleAuditResult,
+    audit,
+    bounds_report,
+    tune,
+    vehicle_audit,
+)
 
 __version__ = "0.2.0"
 
@@ -96,6 +104,7 @@ __all__ = [
     "SweepResult",
     "TheoremConditionWarning",
     "TuneResult",
+    "VehicleAuditResult",
     "__version__",
     "antsmc1",
     "antsmc2",
@@ -127,6 +136,7 @@ __all__ = [
     "toism",
     "tracking_loop",
     "tune",
+    "vehicle_audit",
 ]
 
 deprecations.install()

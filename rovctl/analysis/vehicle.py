@@ -30,7 +30,7 @@ from ..core.records import jsonable
 from .bounds.controllers import controller_bounds
 from .metrics import settling_time
 
-__all__ = ["DofBounds", "vehicle_bounds"]
+__all__ = ["DofBounds", "dof_bounds", "vehicle_bounds"]
 
 
 @dataclass(frozen=True)
@@ -215,7 +215,7 @@ def vehicle_bounds(
     t = np.asarray(response.time, dtype=float)
     saturated = _saturation(response, f_max)
     out = []
-    for c, dof in zip(COORDINATES, DOF_NAMES, strict=True):
+    for c in COORDINATES:
         e1, e2 = _series(response, f"e1_{c}"), _series(response, f"e2_{c}")
         d_sup = d_dot_sup = None
         if design.law_output == "a":  # the PID commands forces: it has no residual
@@ -223,60 +223,152 @@ def vehicle_bounds(
             d_sup = float(np.max(np.abs(d)))
             d_dot_sup = float(np.max(np.abs(np.diff(d) / np.diff(t))))
         settle = float(settling_time(t, e1, tol))
-        rec = {}
-        reach = s0 = e_ts = None
-        if "s" in design.outputs:
-            s = _series(response, f"s_{c}")
-            s0 = float(s[0])
+        reach = None
+        s = _series(response, f"s_{c}") if "s" in design.outputs else None
+        if s is not None:
             reach = float(settling_time(t, s, s_tol))
-            if math.isfinite(reach):
-                k = int(np.searchsorted(t, reach))
-                e_ts = (float(e1[k]), float(e2[k]))
-            extra = {}
-            if design.base is not None and design.base.adaptive:
-                h = _series(response, f"h_hat_{c}")
-                extra = {"h_hat0": float(h[0]), "h_star": float(np.max(h)), "p_abs0": 1.0}
-                if design.adaptive_weight == "unit":
-                    extra["h_sup"] = d_sup
-            rec = controller_bounds(
-                design.key,
-                design.dof_gains(params, c),
-                (float(e1[0]), float(e2[0])),
-                s0,
+        e_ts = None
+        if reach is not None and math.isfinite(reach):
+            k = int(np.searchsorted(t, reach))
+            e_ts = (float(e1[k]), float(e2[k]))
+        h = None
+        if design.base is not None and design.base.adaptive:
+            h = _series(response, f"h_hat_{c}")
+        out.append(
+            dof_bounds(
+                design,
+                params,
+                c,
+                e0=(float(e1[0]), float(e2[0])),
+                s0=None if s is None else float(s[0]),
+                settling=settle,
+                reaching=reach,
                 e_ts=e_ts,
-                t_s=reach if math.isfinite(reach) else None,
                 d_sup=d_sup,
                 d_dot_sup=d_dot_sup,
-                warn=False,
-                **extra,
-            )
-            if saturated:
-                rec = {
-                    k: r.with_failure(
-                        f"no thruster at its limit (the computed torque is delivered); "
-                        f"measured: {100.0 * saturated:.3g} % of the samples saturated",
-                        name="saturated share",
-                        value=saturated,
-                        relation="==",
-                        limit=0.0,
-                    )
-                    for k, r in rec.items()
-                }
-        out.append(
-            DofBounds(
-                c,
-                dof,
-                design.key,
-                settle,
-                reach,
-                (float(e1[0]), float(e2[0])),
-                e_ts,
-                s0,
-                d_sup,
-                d_dot_sup,
-                saturated,
-                rec,
-                float(t[-1] - t[0]),
+                h_hat=None if h is None else (float(h[0]), float(np.max(h))),
+                saturated=saturated,
+                t_final=float(t[-1] - t[0]),
             )
         )
     return out
+
+
+def dof_bounds(
+    design: VehicleDesign,
+    params: Mapping[str, float],
+    coordinate: str,
+    *,
+    e0: tuple[float, float],
+    s0: float | None,
+    settling: float,
+    reaching: float | None,
+    e_ts: tuple[float, float] | None,
+    d_sup: float | None,
+    d_dot_sup: float | None,
+    h_hat: tuple[float, float] | None = None,
+    saturated: float | None = None,
+    lost: bool = False,
+    t_final: float = math.inf,
+) -> DofBounds:
+    r"""Return one DOF's bounds for measured quantities: the rule of :func:`vehicle_bounds`.
+
+    :func:`rovctl.controller_bounds` with the DOF's gains and the measured quantities; a
+    saturated thruster (share > 0) or a DOF the thrusters cannot move (`lost`) voids
+    every bound, which is then not applicable with the quantity named.
+
+    Parameters
+    ----------
+    design : VehicleDesign
+        The controller's design.
+    params : mapping
+        The controller's parameters (this run's values).
+    coordinate : str
+        One of ``x, y, z, phi, theta, psi``.
+    e0 : tuple of 2 floats
+        :math:`(e_1, e_2)` at t = 0, m and m/s (rad, rad/s).
+    s0 : float or None
+        :math:`s(0)` (None: the design has no surface).
+    settling : float
+        Settling time of :math:`e_1`, s (``inf``: not settled).
+    reaching : float or None
+        Reaching time of :math:`s`, s (None: no surface; ``inf``: not reached).
+    e_ts : tuple of 2 floats or None
+        :math:`(e_1, e_2)` at the reaching time.
+    d_sup, d_dot_sup : float or None
+        Measured :math:`\sup|d|` (m/s^2, rad/s^2) and :math:`\sup|\dot d|`.
+    h_hat : tuple of 2 floats, optional
+        ANTSMC1/2: the adaptive gain's initial and largest value.
+    saturated : float, optional
+        Share of samples with a thruster at its limit.
+    lost : bool, default False
+        The thrusters cannot produce this DOF's wrench (a failure,
+        :attr:`rovctl.blocks.ThrusterAllocation.lost_dofs`).
+    t_final : float, default inf
+        The run's horizon, s.
+
+    Returns
+    -------
+    DofBounds
+    """
+    c = coordinate
+    dof = DOF_NAMES[COORDINATES.index(c)]
+    rec = {}
+    if "s" in design.outputs:
+        extra = {}
+        if h_hat is not None:
+            extra = {"h_hat0": h_hat[0], "h_star": h_hat[1], "p_abs0": 1.0}
+            if design.adaptive_weight == "unit":
+                extra["h_sup"] = d_sup
+        reached = reaching is not None and math.isfinite(reaching)
+        rec = controller_bounds(
+            design.key,
+            design.dof_gains(params, c),
+            e0,
+            s0,
+            e_ts=e_ts,
+            t_s=reaching if reached else None,
+            d_sup=d_sup,
+            d_dot_sup=d_dot_sup,
+            warn=False,
+            **extra,
+        )
+        if lost:
+            rec = {
+                k: r.with_failure(
+                    f"the thrusters can produce the {dof} wrench; measured: {dof} is lost "
+                    "(failed thrusters)",
+                    name="lost DOF",
+                    value=1.0,
+                    relation="==",
+                    limit=0.0,
+                )
+                for k, r in rec.items()
+            }
+        if saturated:
+            rec = {
+                k: r.with_failure(
+                    f"no thruster at its limit (the computed torque is delivered); "
+                    f"measured: {100.0 * saturated:.3g} % of the samples saturated",
+                    name="saturated share",
+                    value=saturated,
+                    relation="==",
+                    limit=0.0,
+                )
+                for k, r in rec.items()
+            }
+    return DofBounds(
+        c,
+        dof,
+        design.key,
+        settling,
+        reaching,
+        e0,
+        e_ts,
+        s0,
+        d_sup,
+        d_dot_sup,
+        saturated,
+        rec,
+        t_final,
+    )

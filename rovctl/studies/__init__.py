@@ -7,6 +7,8 @@ Reproductions (:mod:`rovctl.studies.thesis`, :mod:`rovctl.studies.observer`)
     table_5_1, reproduce_table_5_1, reproduce_observer, reproduce_output_feedback.
 The audit (:mod:`rovctl.studies.audits`)
     bounds_report, audit, AuditResult.
+The vehicle audit (:mod:`rovctl.studies.vehicle_audit`)
+    vehicle_audit, VehicleAuditResult: the 6-DOF BlueROV2's per-DOF bounds over many runs.
 Tuning (:mod:`rovctl.studies.tuning`)
     tune, TuneResult.
 Comparisons (:mod:`rovctl.studies.comparison`, :mod:`rovctl.studies.digital`)
@@ -22,12 +24,14 @@ from .observer import reproduce_observer, reproduce_output_feedback
 from .registry import AUDIT_DESIGNS, CATALOG, audit_design, loop_design
 from .thesis import reproduce_table_5_1, table_5_1
 from .tuning import TuneResult, tune
+from .vehicle_audit import VehicleAuditResult, vehicle_audit
 
 __all__ = [
     "AUDIT_DESIGNS",
     "CATALOG",
     "AuditResult",
     "TuneResult",
+    "VehicleAuditResult",
     "audit",
     "audit_design",
     "bounds_report",
@@ -39,4 +43,5 @@ __all__ = [
     "reproduce_table_5_1",
     "table_5_1",
     "tune",
+    "vehicle_audit",
 ]
