@@ -13,6 +13,7 @@ Target (issue 21): a 1000-run audit of station keeping over 30 s within 2 minute
 Run: ``python benchmarks/bench_vehicle.py [--no-jax] [design ...]``.
 """
 
+import os
 import sys
 import time
 
@@ -28,7 +29,11 @@ DT = 5e-3
 
 
 def batch_cost(backend: str, n: int, tf: float = 1.0) -> float:
-    """Return wall seconds per run per simulated second (a second call when compiled)."""
+    """Return CPU seconds per run per simulated second (a second call when compiled).
+
+    CPU time of this process, not wall time: the machine is shared, and the compiled
+    engine's threads are counted too.
+    """
     loop = vehicle_loop(vehicle_controller("ftsmc", warn=False))
     rng = np.random.default_rng(0)
     opts = dict(
@@ -40,9 +45,9 @@ def batch_cost(backend: str, n: int, tf: float = 1.0) -> float:
         backend=backend,
     )
     rovctl.simulate_batch(loop, 2 * DT if backend == "numpy" else tf, **opts)  # warm / compile
-    t0 = time.perf_counter()
+    t0 = time.process_time()
     rovctl.simulate_batch(loop, tf, **opts)
-    return (time.perf_counter() - t0) / n / tf
+    return (time.process_time() - t0) / n / tf
 
 
 def main(argv):
@@ -64,11 +69,14 @@ def main(argv):
         print(line, flush=True)
     print(f"\nvehicle_audit(design, {N}, {SEED}) over {T_AUDIT:g} s (target {TARGET_S:g} s each)")
     for d in designs:
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         res = rovctl.vehicle_audit(d, N, SEED, t_final=T_AUDIT, dt=DT)
-        wall = time.perf_counter() - t0
+        wall, cpu = time.perf_counter() - t0, time.process_time() - c0
         ok = "ok" if wall <= TARGET_S else "OVER TARGET"
-        print(f"\n{d}: {wall:.1f} s ({ok}); finite runs {res.summary['n_finite']}/{N}")
+        print(
+            f"\n{d}: wall {wall:.1f} s ({ok}), CPU {cpu:.1f} s (the machine is shared: "
+            f"load average {os.getloadavg()[0]:.1f}); finite runs {res.summary['n_finite']}/{N}"
+        )
         print(res.format_text())
         print(
             "  largest sup|d| per DOF:",

@@ -36,7 +36,7 @@ observer_theorem_bounds
 
 Studies
 =======
-bounds_report, audit, AuditResult, tune, TuneResult, vehicle_audit, VehicleAuditResult
+bounds_report, audit, AuditResult, tune, TuneResult, vehicle_audit
 
 Errors and warnings
 ===================
@@ -85,7 +85,6 @@ from .engine import (
 from .studies import (
     AuditResult,
     TuneResult,
-    VehicleAuditResult,
     audit,
     bounds_report,
     tune,
@@ -104,7 +103,6 @@ __all__ = [
     "SweepResult",
     "TheoremConditionWarning",
     "TuneResult",
-    "VehicleAuditResult",
     "__version__",
     "antsmc1",
     "antsmc2",

@@ -99,7 +99,8 @@ class VehicleAuditResult(Exportable):
         ``not_applicable_runs`` and ``not_applicable`` (per failed condition: runs and
         the largest measured quantity over its limit); ``d_sup_max`` per DOF (the
         largest measured :math:`\sup|d_i|`); ``lost_dofs``; the ranges, seed, horizon,
-        step, bands; ``resumed_chunks``.
+        step, bands; ``nonfinite`` (the runs that went non-finite, with the time: no
+        bound is evaluated on them); ``resumed_chunks``.
     runs : list of dict
         Per run: ``drawn`` values, ``finite``, and per DOF the
         :meth:`rovctl.analysis.DofBounds.as_dict` record.
@@ -155,6 +156,8 @@ class VehicleAuditResult(Exportable):
                 f"{r['dof']:7} {r['bound']:6} {r['applicable_runs']:6d} {share:>6} "
                 f"{worst:>7} {r['not_applicable_runs']:5d}  {why}"
             )
+        for r in self.summary["nonfinite"]:
+            lines.append(f"run {r['run']} went non-finite at t = {r['time']:.4g} s")
         if self.summary["lost_dofs"]:
             lines.append(f"lost DOFs (bounds not applicable): {self.summary['lost_dofs']}")
         return "\n".join(lines)
@@ -394,6 +397,9 @@ def vehicle_audit(
     summary = {
         "n_runs": n,
         "n_finite": sum(r["finite"] for r in runs),
+        "nonfinite": [
+            {"run": r["run"], "time": r["nonfinite_time"]} for r in runs if not r["finite"]
+        ],
         "seed": seed,
         "ranges": {k: list(v) for k, v in rng_used.items()},
         "tol": tol,
@@ -463,6 +469,7 @@ def _chunk(setup, sl: slice, x0: dict, pdraw: dict, drawn: dict, guard) -> dict:
         entry = {"run": glob, "drawn": {k: float(v[glob]) for k, v in drawn.items()}}
         entry["finite"] = bool(res.finite[i])
         if not entry["finite"]:
+            entry["nonfinite_time"] = float(res.nonfinite_time[i])
             runs.append(entry)
             continue
         dofs = {}

@@ -63,10 +63,12 @@ from __future__ import annotations
 
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
+from types import SimpleNamespace
 
 import numpy as np
 
 from ...core import validation as V
+from ...core.backend import SCALAR, load_jax
 from ..block import Block
 from ..controllers.baselines import lqr_controller, lqr_gain, lqr_law, pid_controller, pid_law
 from ..controllers.fixed_time import ftsmc, ftsmc_law
@@ -467,6 +469,23 @@ class _Derived:
         return out
 
 
+def _stacking(m: SimpleNamespace) -> tuple:
+    """Return ``(stack, rows)``: how the six DOFs of a batch run as one evaluation of the law.
+
+    The six per-DOF signals are stacked into one array (shape ``(6, n_runs)``; a JAX
+    array when compiled) and the 1-DOF law, whose equations are elementwise, is evaluated
+    once on it: the same numbers as six calls, with a sixth of the array operations.
+    ``rows`` splits a result back into six signals.
+    """
+    xp = load_jax()[1] if traced(m) else np
+
+    def stack(vals):
+        out = xp.stack(xp.broadcast_arrays(*vals))
+        return out if out.ndim > 1 else out[:, None]
+
+    return stack, list
+
+
 def _kernel(d: VehicleDesign, ns: int) -> Callable:
     """Return the block's ``step(t, x, u, p, m) -> (dx, y)``."""
     law = _law(d)
@@ -476,18 +495,48 @@ def _kernel(d: VehicleDesign, ns: int) -> Callable:
     gain_keys = [f"{g}_{c}" for c in COORDINATES for g in d.gains]
     ng = len(d.gains)
 
+    def stacked_gains(stack):
+        def one(vals):  # a gain equal on every DOF stays a number (NumPy's fast paths)
+            same = all(isinstance(v, int | float) and v == vals[0] for v in vals)
+            return float(vals[0]) if same else stack(vals)
+
+        def build(values):
+            return {
+                g: one([values[ng * i + j] for i in range(6)]) for j, g in enumerate(d.gains)
+            } | fixed
+
+        return build
+
+    def model(values):
+        hat = dict(zip(MODEL_KEYS, values, strict=True))
+        return hat, mass_entries(hat)
+
     def gains(values):
         return [
             {**dict(zip(d.gains, values[ng * i : ng * (i + 1)], strict=True)), **fixed}
             for i in range(6)
         ]
 
-    def model(values):
-        hat = dict(zip(MODEL_KEYS, values, strict=True))
-        return hat, mass_entries(hat)
-
-    dof_gains = _Derived(gain_keys, gains)
+    scalar_gains = _Derived(gain_keys, gains)
+    batch_gains = {}  # per backend: NumPy's and the compiled engine's stacks differ
     vehicle = _Derived([f"{k}_hat" for k in MODEL_KEYS], model)
+
+    def stacked_step(x, u, eta, eta_dot, p, m):
+        stack, rows = _stacking(m)
+        mode = "jax" if traced(m) else "numpy"
+        if mode not in batch_gains:
+            batch_gains[mode] = _Derived(gain_keys, stacked_gains(stack))
+        ui = [stack(eta), stack(eta_dot), stack(u[12:18]), stack(u[18:24]), stack(u[24:30])]
+        if accel:
+            ui.append(stack(u[30:36]))
+        shape = ui[0].shape  # the pose is a state: as wide as the batch
+        xp = load_jax()[1] if traced(m) else np
+        ui = [v if v.shape == shape else xp.broadcast_to(v, shape) for v in ui]
+        xi = [stack([x[ns * i + k] for i in range(6)]) for k in range(ns)]
+        dxs, ys = law(xi, ui, batch_gains[mode](p, m), m)
+        dxr = [rows(v) for v in dxs]
+        dx = [dxr[k][i] for i in range(6) for k in range(ns)]
+        return dx, rows(ys[0]), [rows(v) for v in ys[1:]]
 
     def step(t, x, u, p, m):
         eta = u[0:6]
@@ -498,24 +547,28 @@ def _kernel(d: VehicleDesign, ns: int) -> Callable:
         else:
             eta_dot = u[6:12]
             nu = body_velocity(rot, eta[3], eta[4], eta_dot, m)
-        per_dof = dof_gains(p, m)
-        dx, law_out, rest = [], [], []
-        for i in range(6):
-            ui = [eta[i], eta_dot[i], u[12 + i], u[18 + i], u[24 + i]]
-            if accel:
-                ui.append(u[30 + i])
-            dxi, yi = law(x[ns * i : ns * (i + 1)], ui, per_dof[i], m)
-            dx += dxi
-            law_out.append(yi[0])
-            rest.append(yi[1:])
+        if m is SCALAR:  # one run: six calls on floats (faster than arrays of 6)
+            per_dof = scalar_gains(p, m)
+            dx, law_out, rest = [], [], []
+            for i in range(6):
+                ui = [eta[i], eta_dot[i], u[12 + i], u[18 + i], u[24 + i]]
+                if accel:
+                    ui.append(u[30 + i])
+                dxi, yi = law(x[ns * i : ns * (i + 1)], ui, per_dof[i], m)
+                dx += dxi
+                law_out.append(yi[0])
+                rest.append(yi[1:])
+            rest = [[rest[i][j] for i in range(6)] for j in range(len(d.outputs))]
+        else:
+            dx, law_out, rest = stacked_step(x, u, eta, eta_dot, p, m)
         if d.key == "pid":
             tau = body_velocity(rot, eta[3], eta[4], law_out, m)  # tau = J^-1 F
         else:
             hat, mass = vehicle(p, m)
-            tau = computed_torque(hat, eta, nu, law_out, m, mass)
+            tau = computed_torque(hat, eta, nu, law_out, m, mass, (rot, rates))
         y = tau + law_out
-        for j in range(len(d.outputs)):
-            y += [rest[i][j] for i in range(6)]
+        for r in rest:
+            y += r
         return dx, y
 
     return step

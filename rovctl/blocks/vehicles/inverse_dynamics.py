@@ -215,6 +215,7 @@ def computed_torque(
     a: Sequence,
     m: SimpleNamespace,
     mass: Sequence | None = None,
+    kinematics: tuple | None = None,
 ) -> list:
     r"""Return the computed-torque wrench for the virtual acceleration a.
 
@@ -242,6 +243,9 @@ def computed_torque(
     mass : list of 6 lists of 6 signals, optional
         :math:`\hat M` (:func:`rovctl.blocks.vehicles.fossen.mass_entries` of `model`),
         when already computed.
+    kinematics : tuple of two lists of 3 lists of 3 signals, optional
+        :math:`(R(\Theta), T(\Theta))` of `eta`
+        (:func:`rovctl.blocks.vehicles.fossen.euler_entries`), when already computed.
 
     Returns
     -------
@@ -259,7 +263,9 @@ def computed_torque(
     >>> round(tau[2], 6), round(p["W"] - p["B"], 6)  # Z = -(B - W): push up by W - B
     (-0.982, 0.982)
     """
-    rot, rates = euler_entries(eta[3], eta[4], eta[5], m)
+    if kinematics is None:
+        kinematics = euler_entries(eta[3], eta[4], eta[5], m)
+    rot, rates = kinematics
     jdot = kinematics_rate_term(rot, rates, eta[4], nu, m)
     nu_dot = body_velocity(rot, eta[3], eta[4], [a[i] - jdot[i] for i in range(6)], m)
     inertia = matvec(mass_entries(model) if mass is None else mass, nu_dot)
