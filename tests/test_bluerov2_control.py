@@ -392,6 +392,30 @@ def test_output_feedback_station_keeping_without_a_velocity_sensor():
     assert max(abs(y[f"e1_{c}"][-1]) for c in COORDINATES) < 1e-2
 
 
+@pytest.mark.parametrize("design", ["ntsmc2", "antsmc2"])
+def test_derivative_designs_in_output_feedback_read_levant_differentiators(design):
+    # Output feedback: no velocity and no acceleration sensor. The plant has no
+    # acceleration outputs at all, so the loop can only be built when eta'' comes from
+    # the six Levant differentiators of the observer's eta-dot estimate.
+    plant = bluerov2_heavy(x0=[0.2, 0.0, 0.0, 0.0, 0.0, 0.1] + [0.0] * 6)
+    ctrl = vehicle_controller(design, velocity="ned", warn=False)
+    with pytest.warns(rovctl.TheoremConditionWarning):
+        obs = vehicle_observer("super_twisting", f_plus=5.0, xhat0=[0.2, 0, 0, 0, 0, 0.1])
+    with pytest.raises(ValueError, match="xddot"):
+        vehicle_loop(ctrl, plant=plant, observer=obs, acceleration="plant")
+    with pytest.raises(ValueError, match="observer"):
+        vehicle_loop(vehicle_controller(design, warn=False), acceleration="levant")
+    loop = vehicle_loop(ctrl, plant=plant, observer=obs, levant_L=50.0)
+    names = [s.name for s in loop.syslist]
+    assert [n for n in names if n.startswith("differentiator_")] == [
+        f"differentiator_{c}" for c in COORDINATES
+    ]
+    red = loop.syslist[names.index("differentiator_psi")]
+    assert red.input_labels == ["psidot_hat"] and red.params["red_L"] == 50.0
+    res = rovctl.simulate_batch(loop, 0.1, dt=5e-3, outputs=["x", "xddot_hat"], progress=False)
+    assert res.finite.all()
+
+
 # --- the baselines ------------------------------------------------------------------------------
 
 

@@ -28,13 +28,21 @@ import numpy as np
 
 from ...core import validation as V
 from ..block import Block
+from ..differentiators import levant_differentiator
+from ..loops import OUTPUT_FEEDBACK_L
 from ..observers import super_twisting_observer, thesis_observer
 from ..signals import central_derivative
 from .bluerov2 import PITCH_WARNING_DEG, bluerov2_heavy
 from .control import COORDINATES
 from .thrusters import T200_LAG_S, ThrusterAllocation, thrust_allocator, thruster_lag
 
-__all__ = ["vehicle_loop", "vehicle_observer", "vehicle_reference"]
+__all__ = ["VEHICLE_LEVANT_L", "vehicle_loop", "vehicle_observer", "vehicle_reference"]
+
+VEHICLE_LEVANT_L = OUTPUT_FEEDBACK_L
+"""Default Lipschitz constant of the output-feedback differentiators, m/s^3 and rad/s^3.
+
+The 1-DOF output-feedback loop's (:data:`rovctl.blocks.loops.OUTPUT_FEEDBACK_L`).
+"""
 
 _BODY = ("u", "v", "w", "p", "q", "r")
 _WRENCH = tuple(f"tau_{w}" for w in "XYZKMN")
@@ -242,6 +250,8 @@ def vehicle_loop(
     reference: ct.NonlinearIOSystem | None = None,
     *,
     observer: ct.NonlinearIOSystem | None = None,
+    acceleration: str | None = None,
+    levant_L: float = VEHICLE_LEVANT_L,
     allocation: ThrusterAllocation | None = None,
     lag: float | None = T200_LAG_S,
     outputs: Sequence[str] | None = None,
@@ -256,6 +266,12 @@ def vehicle_loop(
       ``xdot_hat ... psidot_hat`` (``velocity='ned'``: output feedback, no velocity
       sensor); a derivative-surface design's ``xddot ... psiddot`` from the vehicle's
       acceleration outputs;
+    - a derivative-surface design's acceleration inputs from the vehicle's acceleration
+      outputs (``acceleration='plant'``, an acceleration sensor) or, for output feedback,
+      from six first-order Levant differentiators (:func:`rovctl.blocks.levant_differentiator`,
+      blocks ``differentiator_x`` ...) of the observer's ``xdot_hat ... psidot_hat``,
+      whose ``xddot_hat ... psiddot_hat`` are the acceleration estimates
+      (``acceleration='levant'``, as :func:`rovctl.output_feedback_loop` does for one DOF);
     - its reference inputs from the reference;
     - the wrench ``tau_X ... tau_N`` to the vehicle, or with `allocation` to the
       allocator (:func:`rovctl.blocks.thrust_allocator`), whose force commands go through
@@ -281,6 +297,13 @@ def vehicle_loop(
     observer : control.NonlinearIOSystem, optional
         A :func:`vehicle_observer`; required by, and only used with, a controller built
         with ``velocity='ned'``.
+    acceleration : {'plant', 'levant'}, optional
+        Where a derivative-surface design (NTSMC2, ANTSMC2) reads :math:`\ddot\eta`:
+        default ``'levant'`` with an observer (output feedback: no sensor but the pose),
+        ``'plant'`` without one. Ignored for the other designs.
+    levant_L : float, default :data:`VEHICLE_LEVANT_L`
+        The differentiators' Lipschitz constant, a bound of :math:`|\dddot\eta_i|`
+        (m/s^3, rad/s^3); > 0.
     allocation : ThrusterAllocation, optional
         Thruster layout, limits and failures; default none (the wrench drives the vehicle
         directly, no limits).
@@ -358,8 +381,29 @@ def vehicle_loop(
             link(controller, r, plant, r)
     for r in _REFERENCE:
         link(controller, r, reference, r)
-    for c in COORDINATES:
-        if f"{c}ddot" in cin:
+    derivative = "xddot" in cin
+    if acceleration is None:
+        acceleration = "levant" if observer is not None else "plant"
+    V.one_of("acceleration", acceleration, ["plant", "levant"])
+    if derivative and acceleration == "levant":
+        if observer is None:
+            raise ValueError(
+                "acceleration='levant' differentiates an observer's estimate: give one"
+            )
+        L = V.positive("levant_L", levant_L)
+        for c in COORDINATES:
+            red = levant_differentiator(
+                1,
+                L,
+                name=f"differentiator_{c}",
+                inputs=[f"{c}dot_hat"],
+                outputs=[f"{c}dot_red", f"{c}ddot_hat"],
+            )
+            blocks.append(red)
+            link(red, f"{c}dot_hat", observer, f"{c}dot_hat")
+            link(controller, f"{c}ddot", red, f"{c}ddot_hat")
+    elif derivative:
+        for c in COORDINATES:
             link(controller, f"{c}ddot", plant, f"{c}ddot")
     if observer is not None:
         blocks.append(observer)
