@@ -308,6 +308,7 @@ def test_vehicle_loop_compiles_and_equals_numpy():
         dt=5e-3,
         outputs=["x", "psi", "tau_X", "a_psi"],
         progress=False,
+        solver="ode1",  # one stage traced: the compilation of this large loop stays short
     )
     want = rovctl.simulate_batch(loop, 0.2, **opts)
     got = rovctl.simulate_batch(loop, 0.2, backend="jax", **opts)
