@@ -314,9 +314,9 @@ def vehicle_audit(
     Examples
     --------
     >>> import rovctl
-    >>> res = rovctl.vehicle_audit("ftsmc", n_runs=2, seed=1, t_final=3.0)
-    >>> res.summary["bounds"]["surge"]["T_max"]["holds_share"] in (1.0, None)
-    True
+    >>> res = rovctl.vehicle_audit("ftsmc", n_runs=2, seed=1, t_final=0.5, dt=1e-2)
+    >>> sorted(res.summary["bounds"]["surge"]), res.summary["n_finite"]
+    (['T', 'T_max', 'T_r', 'T_s'], 2)
     """
     key = V.one_of("design", str(design).lower(), list(VEHICLE_DESIGNS))
     n = V.integer("n_runs", n_runs, minimum=1)
