@@ -107,3 +107,25 @@ def test_bad_input_is_refused_by_name(kwargs, word):
     args = {"design": "ftsmc", "n_runs": 1, "seed": 0, "t_final": 0.1, "dt": 1e-2, **kwargs}
     with pytest.raises(ValueError, match=word):
         rovctl.vehicle_audit(**args)
+
+
+def test_saturated_thrusters_void_every_bound_with_the_share():
+    # From 1 m off in sway FTSMC commands far more than the eight T200s give (about
+    # 100 N in sway against several hundred asked, docs/vehicles.rst): a thruster sits at
+    # its limit, and no bound of that run applies.
+    ranges = dict(EXACT_MODEL, vehicle_y=(1.0, 1.0))
+    res = rovctl.vehicle_audit(
+        "ftsmc",
+        1,
+        4,
+        ranges=ranges,
+        allocation=ThrusterAllocation(),
+        t_final=0.1,
+        dt=1e-2,
+        decimate=1,
+    )
+    for dof, per in res.summary["bounds"].items():
+        for key, s in per.items():
+            assert s["applicable_runs"] == 0, (dof, key)
+            share = s["not_applicable"]["saturated share"]["max_value"]
+            assert 0.0 < share <= 1.0

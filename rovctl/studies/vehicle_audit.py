@@ -376,7 +376,9 @@ def vehicle_audit(
         done = {r["chunk"]: r for r in jl.records}
         bar = progress_bar(progress, n, "vehicle audit", "run")
         rounds = math.ceil(n / chunk_size) - len(done)
-        guard = CostGuard(limit, "vehicle_audit", n_runs=n, rounds=rounds, bar=bar)
+        guard = (
+            CostGuard(limit, "vehicle_audit", n_runs=n, rounds=rounds, bar=bar) if rounds else None
+        )
         records = []
         try:
             for k, start in enumerate(range(0, n, chunk_size)):
@@ -449,9 +451,11 @@ def _chunk(setup, sl: slice, x0: dict, pdraw: dict, drawn: dict, guard) -> dict:
     sig = {name: res.signal(name) for name in loop.output_labels}
     sat = None
     if allocation is not None:
-        forces = np.abs(np.stack([sig[y] for y in loop.output_labels if y.endswith("_c")]))
-        lim = np.maximum(-allocation.f_min, allocation.f_max).min()
-        sat = np.mean(np.any(forces >= lim * (1.0 - 1e-9), axis=0), axis=-1)
+        forces = np.stack([sig[y] for y in loop.output_labels if y.endswith("_c")])
+        hi = allocation.f_max[:, None, None] * (1.0 - 1e-9)
+        lo = allocation.f_min[:, None, None] * (1.0 - 1e-9)
+        at_limit = (forces >= hi) | (forces <= lo)  # a thruster at either end of its box
+        sat = np.mean(np.any(at_limit, axis=0), axis=-1)
     dd = np.diff(t)
     per_dof = {}
     for c in COORDINATES:
