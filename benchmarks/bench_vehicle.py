@@ -60,7 +60,8 @@ def main(argv):
         "ftsmc",
     ]
     print(
-        f"station keeping, FTSMC per DOF, ode4 at dt = {DT:g} s; seconds per run per simulated s"
+        f"station keeping, FTSMC per DOF, ode4 at dt = {DT:g} s; "
+        "CPU seconds per run per simulated s"
     )
     for n in (1, 100, 1000):
         line = f"  {n:5d} runs: numpy {batch_cost('numpy', n):.3e}"
