@@ -36,7 +36,7 @@ observer_theorem_bounds
 
 Studies
 =======
-bounds_report, audit, AuditResult, tune, TuneResult
+bounds_report, audit, AuditResult, tune, TuneResult, vehicle_audit
 
 Configuration
 =============
@@ -89,7 +89,14 @@ from .engine import (
     simulate_batch,
     sweep,
 )
-from .studies import AuditResult, TuneResult, audit, bounds_report, tune
+from .studies import (
+    AuditResult,
+    TuneResult,
+    audit,
+    bounds_report,
+    tune,
+    vehicle_audit,
+)
 
 __version__ = "0.2.0"
 
@@ -135,6 +142,7 @@ __all__ = [
     "toism",
     "tracking_loop",
     "tune",
+    "vehicle_audit",
 ]
 
 deprecations.install()

@@ -7,6 +7,8 @@ Reproductions (:mod:`rovctl.studies.thesis`, :mod:`rovctl.studies.observer`)
     table_5_1, reproduce_table_5_1, reproduce_observer, reproduce_output_feedback.
 The audit (:mod:`rovctl.studies.audits`)
     bounds_report, audit, AuditResult.
+The vehicle audit (:mod:`rovctl.studies.vehicle_audit`)
+    vehicle_audit, VehicleAuditResult: the 6-DOF BlueROV2's per-DOF bounds over many runs.
 Tuning (:mod:`rovctl.studies.tuning`)
     tune, TuneResult.
 Comparisons (:mod:`rovctl.studies.comparison`, :mod:`rovctl.studies.digital`)
@@ -25,6 +27,7 @@ from .observer import reproduce_observer, reproduce_output_feedback
 from .registry import AUDIT_DESIGNS, CATALOG, audit_design, loop_design
 from .thesis import reproduce_table_5_1, table_5_1
 from .tuning import TuneResult, tune
+from .vehicle_audit import VehicleAuditResult, vehicle_audit
 from .vehicle_paths import helix, lawnmower
 
 __all__ = [
@@ -32,6 +35,7 @@ __all__ = [
     "CATALOG",
     "AuditResult",
     "TuneResult",
+    "VehicleAuditResult",
     "audit",
     "audit_design",
     "bounds_report",
@@ -48,4 +52,5 @@ __all__ = [
     "sampled_vehicle_loop",
     "table_5_1",
     "tune",
+    "vehicle_audit",
 ]
