@@ -36,7 +36,8 @@ observer_theorem_bounds
 
 Studies
 =======
-bounds_report, audit, AuditResult, tune, TuneResult, vehicle_audit
+bounds_report, audit, AuditResult, tune, TuneResult (the vehicle's audit:
+:func:`rovctl.studies.vehicle_audit`)
 
 Configuration
 =============
@@ -89,14 +90,7 @@ from .engine import (
     simulate_batch,
     sweep,
 )
-from .studies import (
-    AuditResult,
-    TuneResult,
-    audit,
-    bounds_report,
-    tune,
-    vehicle_audit,
-)
+from .studies import AuditResult, TuneResult, audit, bounds_report, tune
 
 __version__ = "0.2.0"
 
@@ -142,7 +136,6 @@ __all__ = [
     "toism",
     "tracking_loop",
     "tune",
-    "vehicle_audit",
 ]
 
 deprecations.install()

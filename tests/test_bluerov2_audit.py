@@ -1,4 +1,4 @@
-"""The vehicle audit (rovctl.vehicle_audit): cheap runs, short horizons, coarse steps.
+"""The vehicle audit (vehicle_audit): cheap runs, short horizons, coarse steps.
 
 What is asserted comes from the theorems and the model, not from the audit's own runs:
 with the controller's model right and no current the lumped disturbance vanishes
@@ -13,6 +13,7 @@ import pytest
 import rovctl
 from rovctl.blocks import ThrusterAllocation
 from rovctl.blocks.vehicles import VON_BENZON_2022
+from rovctl.studies import vehicle_audit
 
 FAST = {"t_final": 2.0, "dt": 1e-2, "decimate": 2}
 EXACT_MODEL = {
@@ -29,7 +30,7 @@ EXACT_MODEL = {
 
 
 def test_right_model_no_current_every_ftsmc_bound_applies_and_holds():
-    res = rovctl.vehicle_audit("ftsmc", 3, 5, ranges=EXACT_MODEL, **FAST)
+    res = vehicle_audit("ftsmc", 3, 5, ranges=EXACT_MODEL, **FAST)
     assert res.summary["n_finite"] == 3
     for dof, per in res.summary["bounds"].items():
         assert set(per) == {"T_s", "T_r", "T", "T_max"}, dof
@@ -44,7 +45,7 @@ def test_model_error_beyond_the_margin_is_reported_not_applicable_with_sup_d():
     # a controller believing the vehicle 60 % heavier scales every commanded
     # acceleration by M^-1 M_hat - I: sup|d| far above NTSMC1's eta1
     ranges = dict(EXACT_MODEL, **{"controller.m_hat": (21.6, 21.6), "vehicle_x": (1.0, 1.0)})
-    res = rovctl.vehicle_audit("ntsmc1", 2, 1, ranges=ranges, **FAST)
+    res = vehicle_audit("ntsmc1", 2, 1, ranges=ranges, **FAST)
     eta1 = res.runs[0]["dofs"]["surge"]["bounds_raw"]["T_s"]
     s = res.summary["bounds"]["surge"]["T_s"]
     assert s["applicable_runs"] == 0 and s["not_applicable_runs"] == 2
@@ -58,7 +59,7 @@ def test_model_error_beyond_the_margin_is_reported_not_applicable_with_sup_d():
 
 def test_failed_verticals_leave_dofs_lost_and_their_bounds_not_applicable():
     alloc = ThrusterAllocation(failed=[False] * 4 + [True, True, True, False])
-    res = rovctl.vehicle_audit(
+    res = vehicle_audit(
         "ftsmc", 1, 2, ranges=EXACT_MODEL, allocation=alloc, t_final=0.1, dt=1e-2, decimate=1
     )
     lost = res.summary["lost_dofs"]
@@ -73,8 +74,8 @@ def test_failed_verticals_leave_dofs_lost_and_their_bounds_not_applicable():
 
 
 def test_draws_are_seeded_and_pid_has_no_bounds():
-    a = rovctl.vehicle_audit("pid", 2, 9, t_final=0.2, dt=1e-2, decimate=1)
-    b = rovctl.vehicle_audit("pid", 2, 9, t_final=0.2, dt=1e-2, decimate=1)
+    a = vehicle_audit("pid", 2, 9, t_final=0.2, dt=1e-2, decimate=1)
+    b = vehicle_audit("pid", 2, 9, t_final=0.2, dt=1e-2, decimate=1)
     assert [r["drawn"] for r in a.runs] == [r["drawn"] for r in b.runs]
     lo, hi = 0.95 * VON_BENZON_2022["m"], 1.05 * VON_BENZON_2022["m"]
     assert all(lo <= r["drawn"]["controller.m_hat"] <= hi for r in a.runs)
@@ -85,12 +86,12 @@ def test_draws_are_seeded_and_pid_has_no_bounds():
 def test_journal_resume_reads_chunks_back(tmp_path):
     out = tmp_path / "va.journal"
     opts = dict(t_final=0.2, dt=1e-2, decimate=1, chunk_size=1, out=out)
-    first = rovctl.vehicle_audit("ftsmc", 2, 3, **opts)
-    again = rovctl.vehicle_audit("ftsmc", 2, 3, resume=True, **opts)
+    first = vehicle_audit("ftsmc", 2, 3, **opts)
+    again = vehicle_audit("ftsmc", 2, 3, resume=True, **opts)
     assert again.summary["resumed_chunks"] == 2 and first.summary["resumed_chunks"] == 0
     assert again.as_dict()["runs"] == first.as_dict()["runs"]
     with pytest.raises(ValueError):
-        rovctl.vehicle_audit("ftsmc", 2, 3, **opts)  # an existing journal is not overwritten
+        vehicle_audit("ftsmc", 2, 3, **opts)  # an existing journal is not overwritten
 
 
 @pytest.mark.parametrize(
@@ -106,7 +107,7 @@ def test_journal_resume_reads_chunks_back(tmp_path):
 def test_bad_input_is_refused_by_name(kwargs, word):
     args = {"design": "ftsmc", "n_runs": 1, "seed": 0, "t_final": 0.1, "dt": 1e-2, **kwargs}
     with pytest.raises(ValueError, match=word):
-        rovctl.vehicle_audit(**args)
+        vehicle_audit(**args)
 
 
 def test_saturated_thrusters_void_every_bound_with_the_share():
@@ -114,7 +115,7 @@ def test_saturated_thrusters_void_every_bound_with_the_share():
     # 100 N in sway against several hundred asked, docs/vehicles.rst): a thruster sits at
     # its limit, and no bound of that run applies.
     ranges = dict(EXACT_MODEL, vehicle_y=(1.0, 1.0))
-    res = rovctl.vehicle_audit(
+    res = vehicle_audit(
         "ftsmc",
         1,
         4,

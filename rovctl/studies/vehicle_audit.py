@@ -313,8 +313,8 @@ def vehicle_audit(
 
     Examples
     --------
-    >>> import rovctl
-    >>> res = rovctl.vehicle_audit("ftsmc", n_runs=2, seed=1, t_final=0.5, dt=1e-2)
+    >>> from rovctl.studies import vehicle_audit
+    >>> res = vehicle_audit("ftsmc", n_runs=2, seed=1, t_final=0.5, dt=1e-2)
     >>> sorted(res.summary["bounds"]["surge"]), res.summary["n_finite"]
     (['T', 'T_max', 'T_r', 'T_s'], 2)
     """
