@@ -70,6 +70,8 @@ class Block(ParameterHook):
     state instead of calling the output kernel (a test checks each map against the
     equations). With ``dt`` given the block is discrete-time and ``dynamics`` is its
     update, ``x[k+1] = dynamics(t[k], x[k], u[k], ...)``, as in python-control.
+    ``sequences`` lists the :class:`rovctl.core.backend.SampledSequence` objects its kernels
+    read with ``m.time.sequence`` (the compiled engine tabulates them before a run).
 
     Users do not build a ``Block`` directly; the factories (:func:`rovctl.rov_pitch_plant`,
     :func:`rovctl.ntsmc1`, ...) do.
@@ -93,6 +95,7 @@ class Block(ParameterHook):
         design: object | None = None,
         state_outputs: Mapping[str, int] | None = None,
         dt: float | None = None,
+        sequences: Sequence[object] = (),
     ) -> None:
         if step is not None and dynamics is None and output is None:
             # Both from the one kernel: ``step(t, x, u, p, m) -> (dx, y)``.
@@ -122,6 +125,8 @@ class Block(ParameterHook):
         self.param_aliases = dict(param_aliases or {})
         # What the block is, for the analyses that need it (the controllers' design).
         self.design = design
+        # Host-side sequences the kernels read with m.time.sequence (seeded noise).
+        self.sequences = tuple(sequences)
         nstates = len(states)
         self.initial_state = (
             np.zeros(nstates) if initial_state is None else np.asarray(initial_state, float)

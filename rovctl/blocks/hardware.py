@@ -30,6 +30,7 @@ import control as ct
 import numpy as np
 
 from ..core import validation as V
+from ..core.backend import SampledSequence
 from .block import Block
 
 __all__ = [
@@ -322,8 +323,10 @@ def sensor_noise(
     from ``numpy.random.default_rng(seed)``, :math:`a = e^{-2\pi f_c T_s}`: first-order
     band-limited noise of stationary standard deviation :math:`\sigma` (it starts in its
     stationary distribution, :math:`w_0 = \sigma n_0`). The sequence is a function of the
-    sample index :math:`k = \mathrm{round}(t/T_s)` only, so a run is reproducible from
-    the seed; white noise when ``bandwidth`` is None (:math:`a = 0`).
+    sample index :math:`k = \mathrm{round}(t/T_s)` only
+    (:class:`rovctl.core.backend.SampledSequence`), so a run is reproducible from the seed
+    and the compiled engine reads the same values from a table; white noise when
+    ``bandwidth`` is None (:math:`a = 0`).
 
     Parameters
     ----------
@@ -373,9 +376,10 @@ def sensor_noise(
                 seq.append(prev)
         return seq[k]
 
+    noise = SampledSequence(Ts, unit)
+
     def out(t, x, u, p, m):
-        k = max(0, round(float(t) / Ts))
-        return [u[0] + p["noise_std"] * float(unit(k))]
+        return [u[0] + p["noise_std"] * m.time.sequence(noise, t)]
 
     return Block(
         None,
@@ -387,4 +391,5 @@ def sensor_noise(
         name=name,
         validator=_validator(V.nonnegative, "noise_std"),
         dt=Ts,
+        sequences=(noise,),
     )

@@ -16,7 +16,10 @@ Arithmetic operators, ``abs`` and ``**`` are shared by all, so an equation writt
 with ``m.sin``, ``m.cos``, ``m.sign``, ``m.where`` and operators (never Python ``if`` on a
 value, nor ``float()``) is valid for all. ``m.time`` is the namespace for functions of
 time alone: ``t`` is one number for every run, so both NumPy backends evaluate them with
-:data:`SCALAR` (the same floats on every path), and the compiled one with itself.
+:data:`SCALAR` (the same floats on every path), and the compiled one with itself. A
+block's host-side sequence (seeded noise, :class:`SampledSequence`) is read with
+``m.time.sequence(seq, t)``: :data:`SCALAR` computes it, the compiled engine reads a table
+of it computed before the run.
 """
 
 from __future__ import annotations
@@ -64,6 +67,46 @@ SCALAR = SimpleNamespace(
 )
 """Backend for one run: Python floats and :mod:`math`."""
 SCALAR.time = SCALAR
+
+
+class SampledSequence:
+    r"""A sequence :math:`w_k` of a discrete-time block, read at the sample of time ``t``.
+
+    The one rule by which a block's host-side sequence (the seeded noise of
+    :func:`rovctl.blocks.sensor_noise`) is read: sample :math:`k = \max(0,
+    \mathrm{round}(t / T_s))` (halves to even), so the values are a function of the sample
+    index only. A kernel reads it with ``m.time.sequence(seq, t)``; :data:`SCALAR` (every
+    NumPy path) calls `value`, the compiled engine (:mod:`rovctl.engine.compiled`) reads
+    the same values from :meth:`table`, computed before the run and passed in as an input
+    of the program (no second random number generator).
+
+    Parameters
+    ----------
+    Ts : float
+        Sample time, s; > 0.
+    value : callable ``value(k) -> float``
+        The sequence at sample ``k >= 0`` (deterministic in ``k``).
+    """
+
+    def __init__(self, Ts: float, value) -> None:
+        self.Ts = float(Ts)
+        self.value = value
+
+    def index(self, t, m):
+        """Return the sample of time ``t`` (s) for backend ``m``, as a float of the backend."""
+        return m.clip(m.round(t / self.Ts), 0.0, math.inf)
+
+    def at(self, t) -> float:
+        """Return the sequence at the sample of time ``t``, s."""
+        return float(self.value(int(self.index(float(t), SCALAR))))
+
+    def table(self, t_last: float) -> np.ndarray:
+        """Return the values at samples ``0 .. index(t_last)``, shape (k + 1,)."""
+        k = int(self.index(float(t_last), SCALAR))
+        return np.array([float(self.value(j)) for j in range(k + 1)], dtype=float)
+
+
+SCALAR.sequence = lambda seq, t: seq.at(t)
 
 _ARRAY_FUNCTIONS = ("sin", "cos", "sign", "where", "clip", "round")
 """The functions of a namespace ``m`` taken by name from an array module (NumPy, JAX)."""

@@ -434,15 +434,14 @@ def run_batch(
     needs_array = st.keep is not None or _on_grid(inputs)
     T = grid.array() if needs_array else None
     ext = ExternalInputs(plan.input_labels, inputs, T)
+    at_settle = _check_at_settle(plan, at_settle, st.settling)
     done = run_if_compiled(
         backend, plan, blk_params, per_run, X0, st, ext, rates, where, at_settle
     )
     if done is not None:
         return _result(plan, st, rates, *done)
     rhs, ctx = plan.array_evaluator(blk_params, X0, where=where, per_run=per_run)
-    rec = Recorder.of(
-        plan, st, n, rates=rates, at_settle=_check_at_settle(plan, at_settle, st.settling)
-    )
+    rec = Recorder.of(plan, st, n, rates=rates, at_settle=at_settle)
     bar = progress_bar(progress, grid.n_points, where, "step", delay=2.0)
     if guard is not None and not guard.watch(grid.n_points, n, st.t_final, st.dt, bar):
         guard = None

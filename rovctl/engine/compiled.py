@@ -54,10 +54,21 @@ from ..core import validation as V
 from ..core.backend import JAX_EXTRA, jax_available, jax_namespace, load_jax
 from ..core.measures import error_integrands, increment_measures, outside_band, running_peak
 from ..core.validation import BackendFallbackWarning
-from .evaluation import evaluator
+from .compiled_sampled import (
+    callable_tables,
+    discretized_kernels,
+    flatten,
+    not_a_block,
+    sampled_obstacle,
+    sequence_namespace,
+    sequence_tables,
+    sequences_of,
+)
+from .evaluation import evaluator, feedthrough_error
 from .inputs import ExternalInputs, grid_value
 from .plan import LoopPlan
 from .recorder import Recorder
+from .replay import RATE_STEP, rate_point
 from .solvers import rk_step_values
 
 __all__ = [
@@ -148,11 +159,11 @@ def compile_obstacle(
     plan : rovctl.engine.plan.LoopPlan
         The loop's plan.
     ext : rovctl.engine.inputs.ExternalInputs
-        Its external inputs.
+        Its external inputs (numbers, arrays on the grid and callables of t all compile).
     rates : sequence of str, optional
-        Rates asked for.
+        Rates asked for (they compile).
     at_settle : dict, optional
-        Values at settling samples asked for (the compiled engine keeps none).
+        Values at settling samples asked for (they compile).
 
     Returns
     -------
@@ -160,27 +171,10 @@ def compile_obstacle(
         The reason, naming the system, or None.
     """
     if plan.dt:
-        return (
-            f"{plan.system.name!r} is a discrete-time (sampled) loop; the compiled engine "
-            "runs continuous-time loops"
-        )
+        return sampled_obstacle(plan)
     for part in plan.parts:
         if not part.block:
-            return (
-                f"system {part.name!r} is a {type(part.system).__name__}, not a rovctl Block: "
-                "its functions call NumPy, which cannot be compiled (a rovctl.Block whose "
-                "kernels are written against the namespace m compiles)"
-            )
-    if rates:
-        return "rates are kept by the NumPy engine only"
-    if at_settle:
-        return "values at a settling sample (at_settle) are kept by the NumPy engine only"
-    for label, src in zip(ext.labels, ext.sources, strict=True):
-        if src[0] == "fun":
-            return (
-                f"input {label!r} is a callable of t, which cannot be compiled; give it as "
-                "a number or an array on the time grid"
-            )
+            return not_a_block(part.name, part.system)
     return None
 
 
@@ -362,7 +356,7 @@ def run_if_compiled(
     if not _choose(backend, plan, ext, rates, where, at_settle):
         return None
     try:
-        return run_compiled(plan, blk_params, per_run, X0, st, ext)
+        return run_compiled(plan, blk_params, per_run, X0, st, ext, rates, at_settle)
     except CompileError as exc:
         if backend == "jax":
             raise CompileError(f"{where}: backend='jax': {exc}") from None
@@ -388,6 +382,8 @@ def run_compiled(
     X0: np.ndarray,
     st,
     ext: ExternalInputs,
+    rates: Sequence[str] = (),
+    at_settle=None,
 ) -> tuple:
     """Run a batch on the compiled engine; return what the NumPy engine returns.
 
@@ -405,7 +401,13 @@ def run_compiled(
     st : rovctl.engine.batch.Settings
         The checked settings.
     ext : rovctl.engine.inputs.ExternalInputs
-        The external inputs (numbers or arrays on the grid).
+        The external inputs (numbers, arrays on the grid, callables of t).
+    rates : sequence of str, optional
+        Signals whose rate (:mod:`rovctl.engine.replay`) to keep after the kept outputs
+        (a continuous-time loop with kept series).
+    at_settle : dict of str to list of str, optional
+        The checked ``{settling signal: signals}`` whose values at the settling sample
+        to keep.
 
     Returns
     -------
@@ -417,13 +419,18 @@ def run_compiled(
     ------
     CompileError
         When a block's kernels do not trace (naming the block).
+    rovctl.core.FeedthroughError
+        When an output of a subsystem changed with inputs it does not read (the NumPy
+        engine's check, made at every sample and reported after the run).
     """
     jax, _ = load_jax()
     n = X0.shape[1]
     grid = st.grid
-    rec = Recorder.of(plan, st, n, series=False)
-    layout = _param_layout(blk_params, per_run)
+    rec = Recorder.of(plan, st, n, rates=rates, at_settle=at_settle, series=False)
+    flat = flatten(plan, blk_params, per_run)
+    layout = _param_layout(flat.params, flat.per_run)
     inputs = _input_layout(ext)
+    seqs = sequences_of(plan, flat)
     key = (
         tuple(plan.order),
         (grid.t0, grid.t_bound, grid.dt, grid.n_points),
@@ -435,20 +442,30 @@ def run_compiled(
         tuple(st.settling),
         layout,
         inputs,
+        tuple(rates),
+        tuple((s, tuple(v)) for s, v in (at_settle or {}).items()),
+        tuple(map(id, seqs)),
     )
-    program = _program(plan, key, lambda: _build(jax, plan, rec, st, layout, inputs))
-    P = _param_values(blk_params, layout, n)
+    build = lambda: _build(jax, plan, rec, st, layout, inputs, flat, seqs)  # noqa: E731
+    program = _program(plan, key, build)
+    P = _param_values(flat.params, layout, n)
     tol = np.array([tol for _, _, tol in rec.settle], dtype=float)
     consts = np.array([src[1] if src[0] == "const" else 0.0 for src in ext.sources], float)
     on_grid = [src[1] for src in ext.sources if src[0] == "grid"]
     U = np.array(on_grid, dtype=float).reshape(len(on_grid), grid.n_points)
     T = grid.array() if on_grid else np.zeros(0)
+    G, S = callable_tables(ext, grid, st.tableau, continuous=not plan.dt)
+    rest = (tol, consts, U, T, G, S, sequence_tables(seqs, grid.t_bound))
     try:
-        out = _execute(jax, program, np.asarray(X0, dtype=float), P, (tol, consts, U, T))
+        out = _execute(jax, program, np.asarray(X0, dtype=float), P, rest)
     except CompileError as exc:
         with _LOCK:
             plan.programs[key] = exc  # the same loop fails the same way: no second trace
         raise
+    if "stale" in out and (out["stale"] < grid.n_points).any():
+        j, _ = np.unravel_index(np.argmin(out["stale"]), out["stale"].shape)
+        i, k = [(ev.part, k) for ev in plan.order for k in ev.check][j]
+        raise feedthrough_error(plan.parts[i], k, grid.time(int(out["stale"].min())))
     rec.restore(
         live=out["live"],
         nonfinite_time=out["ntime"],
@@ -457,6 +474,7 @@ def run_compiled(
         last_out=out["last_out"],
         chattering=out.get("chattering"),
         series=out.get("series"),
+        cap_val=out["cap"],
     )
     time = grid.array()[:: st.decimate] if st.keep is not None else None
     outputs, metrics = rec.result(time)
@@ -530,37 +548,51 @@ def _execute(jax, program: _Program, X0, P, rest) -> dict:
     return jax.tree_util.tree_map(lambda *leaves: np.concatenate(leaves, axis=-1)[..., :n], *outs)
 
 
-def _build(jax, plan, rec, st, layout, inputs):
+def _build(jax, plan, rec, st, layout, inputs, flat, seqs):
     """Return the jitted program of a plan for one static layout.
 
-    One loop over the grid points ``k = 0 .. n_points - 1``: at ``k > 0`` one Runge-Kutta
-    step, then the signals and derivative at the new point (the next step's first stage),
-    the finiteness check and the sample's contribution to the metrics; at a kept sample
-    the state is stored (row ``k // decimate`` of a buffer, a scratch row otherwise). The
-    kept signals are computed after the loop from the stored states, all samples at once
-    (the same kernels, vectorised over time), and a run whose kept signal is non-finite
-    at a sample is non-finite from there, as in the NumPy engine (its metrics are NaN
-    whenever it died). The loop's equations are compiled once (the kept signals once more,
-    vectorised over the kept samples), whatever is kept.
+    One loop over the grid points ``k = 0 .. n_points - 1``. A continuous-time loop: at
+    ``k > 0`` one Runge-Kutta step, then the signals and derivative at the new point (the
+    next step's first stage); at a kept sample the state is stored (row ``k // decimate``
+    of a buffer, a scratch row otherwise) and the kept signals (and rates, by
+    :func:`rovctl.engine.replay.rate_point`) are computed after the loop from the stored
+    states, all samples at once (the same kernels, vectorised over time); a run whose kept
+    signal is non-finite at a sample is non-finite from there, as in the NumPy engine. A
+    discrete-time loop: at each sample the signals and every subsystem's next state (a
+    discretized one's substeps, :mod:`rovctl.engine.compiled_sampled`), the kept signals
+    stored as they are computed. Then, for both, the finiteness check and the sample's
+    contribution to the metrics (a dead run's metrics are NaN whenever it died).
     """
     jnp = jax.numpy
-    m = jax_namespace()
+    base = jax_namespace()
     lax = jax.lax
     grid = st.grid
     npts = grid.n_points
     tableau = st.tableau
-    kernels = [tuple(_named(part.name, k) for k in _kernels(part.system)) for part in plan.parts]
+    sampled = bool(plan.dt)
+
+    def named(system):
+        return tuple(_named(system.name, k) for k in _kernels(system))
+
+    kernels = [named(part.system) if part.block else None for part in plan.parts]
+    inner = {i: [named(q.system) for q in ip.parts] for i, (_, ip) in flat.inner.items()}
     keep = st.keep is not None
     d = st.decimate
     nt = (npts - 1) // d + 1
     u_get, err_get, nint = rec.u_get, rec.err_get, len(rec.names)
     settle = tuple(g for _, g, _ in rec.settle)
+    caps = [[g for _, g in c] for c in rec.cap]
     out_get = rec.out_get if keep else []
+    rate_get = rec.rate_get
+    checks = [(ev.part, k) for ev in plan.order for k in ev.check]
+    on_grid = [i for i, kind in enumerate(inputs) if kind == "grid"]
+    funs = [i for i, kind in enumerate(inputs) if kind == "fun"]
 
-    def program(X0, P, tol, consts, U, T):
+    def program(X0, P, tol, consts, U, T, G, S, tables):
         with _LOCK:
             _TRACES[0] += 1
         n = X0.shape[1]
+        m = sequence_namespace(base, seqs, tables, jnp) if seqs else base
         numbers, per_run = iter(P[0]), iter(P[1])
 
         def value(kind):
@@ -569,32 +601,42 @@ def _build(jax, plan, rec, st, layout, inputs):
             return next(per_run) if kind == _PER_RUN else kind.value
 
         params = [{k: value(kind) for k, kind in part} for part in layout]
-        rhs, outputs = evaluator(plan, kernels, params, m, None)
-        both = rhs.with_outputs
-        on_grid = [i for i, kind in enumerate(inputs) if kind == "grid"]
-
-        def at(t):
-            return [
-                grid_value(T, U[on_grid.index(i)], t, jnp) if kind == "grid" else consts[i]
-                for i, kind in enumerate(inputs)
-            ]
 
         def rows(values):
             if not values:
                 return jnp.zeros((0, n))
             return jnp.stack([jnp.broadcast_to(v, (n,)) for v in values])
 
-        def deriv(t, y):
-            return rows(both(t, list(y), at(t))[0])
+        ks = list(kernels)
+        for i, (start, ip) in flat.inner.items():
+            own = params[start : start + len(ip.parts)]
+            ks[i] = discretized_kernels(jax, plan.parts[i], ip, inner[i], own, m, rows)
+        found = []  # per checked output: the runs where it changed (the plan's check)
 
-        def body(k, c):
-            t = grid.times(k, m)
-            moved = k > 0
-            stepped = rk_step_values(deriv, grid.times(k - 1, m), t, c["y"], c["k0"], tableau)
-            y = jnp.where(moved, stepped, c["y"])
-            E = at(t)
-            dx, Y = both(t, list(y), E)
-            k0 = rows(dx)
+        def checker(t, i, check, old, new):
+            for k in check:
+                a, b = old[k], new[k]
+                found.append(jnp.broadcast_to(~((a == b) | ((a != a) & (b != b))), (n,)))
+
+        rhs, outputs = evaluator(
+            plan, ks, params[: len(plan.parts)], m, None, checker if checks else None
+        )
+        both = rhs.with_outputs
+
+        def at(t, k, stage=None):
+            # the inputs at grid point k, or at a stage of the step from point k
+            E = []
+            for i, kind in enumerate(inputs):
+                if kind == "grid":
+                    E.append(grid_value(T, U[on_grid.index(i)], t, jnp))
+                elif kind == "fun":  # tabulated on the host (compiled_sampled)
+                    j = funs.index(i)
+                    E.append(G[j, k] if stage is None else S[j, k, stage])
+                else:
+                    E.append(consts[i])
+            return E
+
+        def measure(c, k, t, Y, E, ok):
             F = []
             for g in err_get:
                 F += error_integrands(g(Y, E), t)
@@ -602,11 +644,11 @@ def _build(jax, plan, rec, st, layout, inputs):
             if u is not None:
                 F.append(u * u)
             F = rows(F)
-            ok = jnp.isfinite(y).all(0) & jnp.isfinite(k0).all(0) & jnp.isfinite(F).all(0)
-            c = dict(c, y=y, k0=k0)
+            ok = ok & jnp.isfinite(F).all(0)
             c["dead_at"] = jnp.where((c["dead_at"] == npts) & ~ok, k, c["dead_at"])
             c["acc"] = c["acc"] + F * grid.weight(k, m)
             if u is not None:
+                moved = k > 0
                 tv, rev, last_sign, u_prev, peak = c["chattering"]
                 dv, rv, ls = increment_measures(u - u_prev, last_sign, m)
                 c["chattering"] = (
@@ -619,41 +661,98 @@ def _build(jax, plan, rec, st, layout, inputs):
             if settle:
                 out = rows([outside_band(g(Y, E), tol[j]) for j, g in enumerate(settle)])
                 c["last_out"] = jnp.where(out, k, c["last_out"])
+                # the settling sample: inside now, outside at k - 1 (or never outside)
+                c["cap"] = tuple(
+                    jnp.where(c["last_out"][j] == k - 1, rows([g(Y, E) for g in cap]), old)
+                    if cap
+                    else old
+                    for j, (cap, old) in enumerate(zip(caps, c["cap"], strict=True))
+                )
             c["final"] = rows([g(Y, E) for g in err_get])
+            return c
+
+        def body(k, c):
+            t = grid.times(k, m)
+            stages = iter(range(tableau.n_stages - 1))  # the step's stages, in order
+
+            def deriv(tt, yy):
+                return rows(both(tt, list(yy), at(tt, k - 1, next(stages)))[0])
+
+            stepped = rk_step_values(deriv, grid.times(k - 1, m), t, c["y"], c["k0"], tableau)
+            y = jnp.where(k > 0, stepped, c["y"])
+            E = at(t, k)
+            dx, Y = both(t, list(y), E)
+            k0 = rows(dx)
+            ok = jnp.isfinite(y).all(0) & jnp.isfinite(k0).all(0)
+            c = measure(dict(c, y=y, k0=k0), k, t, Y, E, ok)
             if keep:
                 # row k // d of a kept sample, the scratch row nt otherwise
                 row = k if d == 1 else jnp.where(k % d == 0, k // d, nt)
                 c["states"] = lax.dynamic_update_slice(c["states"], y[None], (row, 0, 0))
             return c
 
+        def sample(k, c):
+            t = grid.times(k, m)
+            E = at(t, k)
+            found.clear()
+            nxt, Y = both(t, list(c["y"]), E)
+            ok = jnp.isfinite(c["y"]).all(0)
+            if keep:
+                slab = rows([g(Y, E) for g in out_get])
+                here = k % d == 0
+                ok = ok & (~here | jnp.isfinite(slab).all(0))
+                row = k if d == 1 else jnp.where(here, k // d, nt)
+                c["series"] = lax.dynamic_update_slice(c["series"], slab[None], (row, 0, 0))
+            if checks:
+                c["stale"] = jnp.where((c["stale"] == npts) & rows(found), k, c["stale"])
+            c = measure(c, k, t, Y, E, ok)
+            c["y"] = rows(nxt)
+            return c
+
         zeros = jnp.zeros((n,))
         c = {
             "y": X0,
-            "k0": jnp.zeros_like(X0),
             "dead_at": jnp.full((n,), npts),
             "acc": jnp.zeros((nint, n)),
             "final": jnp.zeros((len(err_get), n)),
             "last_out": jnp.full((len(settle), n), -1, dtype=jnp.int64),
+            "cap": tuple(jnp.full((len(cap), n), jnp.nan) for cap in caps),
         }
+        if not sampled:
+            c["k0"] = jnp.zeros_like(X0)
         if u_get is not None:
             c["chattering"] = (zeros, zeros, zeros, zeros, zeros)
+        if checks:
+            c["stale"] = jnp.full((len(checks), n), npts)
         if keep:
-            c["states"] = jnp.zeros((nt + 1, *X0.shape))
-        c = lax.fori_loop(0, npts, body, c)
-        out = {k: c[k] for k in ("acc", "final", "last_out")}
+            shape = (nt + 1, len(out_get), n) if sampled else (nt + 1, *X0.shape)
+            c["series" if sampled else "states"] = jnp.zeros(shape)
+        c = lax.fori_loop(0, npts, sample if sampled else body, c)
+        out = {k: c[k] for k in ("acc", "final", "last_out", "cap")}
+        if checks:
+            out["stale"] = c["stale"]
         dead_at = c["dead_at"]
         if keep:
-            ks = jnp.arange(nt) * d
+            kept_at = jnp.arange(nt) * d
+            if sampled:
+                series = c["series"][:nt]
+            else:
 
-            def kept(t, y):
-                E = at(t)
-                Y = outputs(t, list(y), E)
-                return rows([g(Y, E) for g in out_get])
+                def kept(t, k, y):
+                    E = at(t, k)
+                    if not rate_get:
+                        Y = outputs(t, list(y), E)
+                        return rows([g(Y, E) for g in out_get])
+                    dx, Y = both(t, list(y), E)
+                    Yp = outputs(t, list(rate_point(y, rows(dx))), E)
+                    rates = [(g(Yp, E) - g(Y, E)) / RATE_STEP for g in rate_get]
+                    return rows([g(Y, E) for g in out_get] + rates)
 
-            series = jax.vmap(kept)(grid.times(ks, m), c["states"][:nt])
-            bad = ~jnp.isfinite(series).all(1)
-            dead_at = jnp.minimum(dead_at, jnp.where(bad, ks[:, None], npts).min(0))
-            out["series"] = jnp.where(ks[:, None, None] >= dead_at, jnp.nan, series)
+                kept_t = grid.times(kept_at, m)
+                series = jax.vmap(kept)(kept_t, kept_at, c["states"][:nt])
+                bad = ~jnp.isfinite(series).all(1)
+                dead_at = jnp.minimum(dead_at, jnp.where(bad, kept_at[:, None], npts).min(0))
+            out["series"] = jnp.where(kept_at[:, None, None] >= dead_at, jnp.nan, series)
         out["live"] = dead_at == npts
         out["ntime"] = jnp.where(out["live"], jnp.nan, grid.times(dead_at, m))
         if u_get is not None:

@@ -32,6 +32,7 @@ __all__ = [
     "array_kernels",
     "combination",
     "evaluator",
+    "feedthrough_error",
     "scalar_kernels",
 ]
 
@@ -99,14 +100,45 @@ def _gatherer(part) -> Callable:
     return lambda Y, E: [g(Y, E) for g in getters]
 
 
-def evaluator(plan, kernels, blk_params, m, ctx):
+def feedthrough_error(part, k: int, t) -> FeedthroughError:
+    """Return the error of output ``k`` of ``part``, changed at ``t`` by inputs it does not read.
+
+    By its feedthrough map (``t`` in s); the one message of every engine.
+
+    Parameters
+    ----------
+    part : rovctl.engine.plan.Part
+        The subsystem.
+    k : int
+        Its output (local index).
+    t : float
+        Time, s.
+
+    Returns
+    -------
+    rovctl.core.FeedthroughError
+        The error.
+    """
+    y = part.system.output_labels[k]
+    return FeedthroughError(
+        f"output {y!r} of system {part.name!r} changed at t = {float(t):.6g} s when "
+        f"inputs it does not read (by its {part.feedthrough.value} feedthrough map "
+        f"{dict(part.depends)}) were updated: it reads one of them directly. "
+        "Declare its feedthrough with rovctl.engine.declare_feedthrough, or simulate "
+        "with fused=False (python-control's own iteration)"
+    )
+
+
+def evaluator(plan, kernels, blk_params, m, ctx, checker=None):
     """Build the evaluation of ``plan`` for backend ``m``.
 
     With a batch context ``ctx`` (NumPy arrays over the runs, ``m`` a batch memo):
     ``rhs(t, state, out, e) -> Y`` writing the derivative into ``out``. Without one
     (``ctx=None``: one run of floats with :data:`~rovctl.core.backend.SCALAR`, or a traced
     program with the compiled namespace): ``(rhs, out)`` over lists, ``rhs(t, x, e) -> dx``,
-    ``out(t, x, e) -> Y`` and ``rhs.with_outputs(t, x, e) -> (dx, Y)``.
+    ``out(t, x, e) -> Y`` and ``rhs.with_outputs(t, x, e) -> (dx, Y)``. ``checker(t, i,
+    check, old, new)``, when given, replaces the check that a subsystem's earlier outputs
+    did not change (a traced program records it instead of raising at once).
     """
     ny = plan.ny
     parts = plan.parts
@@ -144,17 +176,11 @@ def evaluator(plan, kernels, blk_params, m, ctx):
     clear = getattr(m, "clear", None)
 
     def stale(t, i, check, old, new):
-        part = parts[i]
         for k in check:
             if not V.same_value(old[k], new[k]):
-                y = part.system.output_labels[k]
-                raise FeedthroughError(
-                    f"output {y!r} of system {part.name!r} changed at t = {t:.6g} s when "
-                    f"inputs it does not read (by its {part.feedthrough.value} feedthrough map "
-                    f"{dict(part.depends)}) were updated: it reads one of them directly. "
-                    "Declare its feedthrough with rovctl.engine.declare_feedthrough, or simulate "
-                    "with fused=False (python-control's own iteration)"
-                )
+                raise feedthrough_error(parts[i], k, t)
+
+    verify = stale if checker is None else checker
 
     def evaluate(t, xl, E, DX, with_dynamics=True):
         Y = [0.0] * ny
@@ -173,7 +199,7 @@ def evaluator(plan, kernels, blk_params, m, ctx):
                     DX[xs], Y[ys] = fn(t, xl[xs], u, p, m)
                 else:
                     y = fn(t, xl[xs], u, p, m)
-                    stale(t, i, check, Y[ys], y)
+                    verify(t, i, check, Y[ys], y)
                     Y[ys] = y
             if with_dynamics:
                 for xs, fn, g, p, i in dyns:  # noqa: B007 (i: for the except)

@@ -245,7 +245,9 @@ class Recorder:
         if self.keep is not None:
             self.slab = np.ascontiguousarray(self.slab[:, good])
 
-    def restore(self, *, live, nonfinite_time, acc, final, last_out, chattering, series):
+    def restore(
+        self, *, live, nonfinite_time, acc, final, last_out, chattering, series, cap_val=()
+    ):
         """Take over the state another engine accumulated (the compiled engine).
 
         Parameters
@@ -262,6 +264,9 @@ class Recorder:
         series : numpy.ndarray or None
             The kept series, shape (n_time, n_kept, n), NaN from each dead run's first
             non-finite sample on.
+        cap_val : sequence of numpy.ndarray, optional
+            Per settling signal, the values at its settling sample, shape (n_caps, n)
+            (``at_settle``).
         """
         self.finite = np.asarray(live, dtype=bool).copy()
         self.nonfinite_time = np.asarray(nonfinite_time, dtype=float).copy()
@@ -272,6 +277,8 @@ class Recorder:
         if self.u_get is not None:
             self.tv, self.rev, self.peak = (v[good] for v in chattering)
         self.series = series
+        if len(cap_val):
+            self.cap_val = [np.asarray(v)[:, good] for v in cap_val]
 
     def result(self, time) -> tuple:
         """Return ``(outputs (n_runs, n_kept, n_time) or None, MetricTable)``."""

@@ -31,6 +31,7 @@ import control as ct
 import numpy as np
 
 from ..blocks import hardware
+from ..blocks.block import Block
 from ..blocks.loops import assemble_by_name
 from ..blocks.plants import rov_pitch_plant
 from ..blocks.signals import thesis_reference
@@ -550,23 +551,22 @@ def _sensor_chain(Ts, std, bandwidth, seed, step, signal="theta", noise="noise")
     return _chain(stages, signal, f"{signal}_m")
 
 
-def _difference(Ts: float, input: str, output: str) -> ct.NonlinearIOSystem:
+def _difference(Ts: float, input: str, output: str) -> Block:
     """Return the backward difference ``(u_k - u_{k-1}) / Ts`` (0 at the first sample)."""
 
-    def upd(t, x, u, p):  # states: the previous input, and 1 once it holds one
-        x = np.asarray(x, dtype=float)
-        return np.concatenate([np.asarray(u, dtype=float)[:1], np.ones_like(x[1:])])
+    def upd(t, x, u, p, m):  # states: the previous input, and 1 once it holds one
+        return [u[0], m.number(1.0)]
 
-    def out(t, x, u, p):
-        x = np.asarray(x, dtype=float)
-        return x[1:] * (np.asarray(u, dtype=float)[:1] - x[:1]) / Ts
+    def out(t, x, u, p, m):
+        return [x[1] * (u[0] - x[0]) / Ts]
 
-    return ct.nlsys(
+    return Block(
         upd,
         out,
+        params={},
         inputs=[input],
         outputs=[output],
         states=["u_prev", "started"],
-        dt=Ts,
         name="difference",
+        dt=Ts,
     )

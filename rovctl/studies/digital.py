@@ -65,6 +65,7 @@ from ..blocks.signals import state_disturbance
 from ..core import validation as V
 from ..core.progress import progress_bar
 from ..engine.batch import simulate_batch
+from ..engine.compiled import check_backend
 from ..engine.sampled import sampled_loop
 from .audits.compare import bound_holds, bounds_report
 from .comparison import COMPARED_DESIGNS, SETTLE_BAND, design_factories
@@ -196,6 +197,7 @@ def digital_study(
     dt: float = 1e-3,
     figure_ts: Sequence[float] | None = None,
     progress: bool | None = None,
+    backend: str = "numpy",
 ) -> dict:
     """Run every design at every sample time in every variant (see the module).
 
@@ -217,6 +219,9 @@ def digital_study(
         10 ms), or every one when fewer.
     progress : bool, optional
         Progress bar on stderr (default: when stderr is a terminal).
+    backend : {'numpy', 'jax', 'auto'}, default 'numpy'
+        The batch engine (:func:`rovctl.simulate_batch`): ``'jax'`` runs every sampled
+        loop compiled (:mod:`rovctl.engine.compiled`, the optional extra).
 
     Returns
     -------
@@ -250,6 +255,7 @@ def digital_study(
     if t_final <= STEADY_WINDOW:
         raise ValueError(f"t_final must be > {STEADY_WINDOW:g} s, got {t_final!r}")
     dt = V.positive("dt", dt)
+    check_backend(backend)
     for v in sample_times:
         k = round(v / dt)
         if k < 1 or not math.isclose(v / dt, k, rel_tol=1e-9):
@@ -293,6 +299,7 @@ def digital_study(
                         outputs=[y for y in _KEPT if y in loop.output_labels],
                         settling={"e1": SETTLE_BAND},
                         progress=False,
+                        backend=backend,
                     )
                     sig = {name: res.signal(name) for name in ("e1", "u")}
                     for i, v in enumerate(names):

@@ -6,9 +6,10 @@ or from a closed form; the compiled engine must agree to 1e-9 relative. The runs
 short and the batches small: each distinct loop is one compilation.
 """
 
+import dataclasses
 import sys
-import warnings
 
+import control as ct
 import jax
 import numpy as np
 import pytest
@@ -20,6 +21,8 @@ from rovctl.core import BackendFallbackWarning
 from rovctl.core.backend import JAX_EXTRA
 from rovctl.engine import compiled
 from rovctl.engine.solvers import FixedStepSolver
+from rovctl.studies import digital
+from rovctl.studies.comparison import design_factories
 
 RTOL = 1e-9
 
@@ -265,18 +268,121 @@ def test_a_loop_that_cannot_compile(make, name):
     _assert_same(got, rovctl.simulate_batch(loop, 0.2, backend="numpy"))
 
 
-def test_what_the_compiled_engine_refuses(quiet):
-    loop = cases.design_loop("ntsmc1")
-    with pytest.raises(ValueError, match="rates are kept by the NumPy engine"):
-        rovctl.engine.batch.run_batch(loop, 0.1, rates=["u"], backend="jax")
+def test_what_the_compiled_engine_refuses():
+    # a user's own NumPy functions in a discrete-time system, alone or sampled
+    lag = ct.nlsys(lambda t, x, u, p: -x + u, lambda t, x, u, p: x, inputs=1, outputs=1, states=1)
+    step = ct.nlsys(lambda t, x, u, p: 0.5 * x + u, None, inputs=1, outputs=1, states=1, dt=0.01)
+    for system, name in (
+        (rovctl.discretize(lag, 0.01, name="held"), r"'sys\[\d+\]' \(inside 'held'\)"),
+        (step, r"system 'sys\[\d+\]' is a NonlinearIOSystem"),
+    ):
+        with pytest.raises(rovctl.engine.compiled.CompileError, match=name):
+            rovctl.simulate_batch(system, 0.1, backend="jax")
+        with pytest.warns(BackendFallbackWarning, match=name) as rec:
+            got = rovctl.simulate_batch(system, 0.1, backend="auto")
+        assert len(rec) == 1
+        _assert_same(got, rovctl.simulate_batch(system, 0.1, backend="numpy"))
+
+
+# --- sampled loops, callable inputs, rates, values at settling --------------------------------
+
+
+@pytest.mark.parametrize("design,Ts,delay", [("ntsmc2", 1e-3, 0), ("antsmc2", 2e-2, 1)])
+def test_the_digital_study_loops_equal_numpy(design, Ts, delay, quiet):
+    # the loops and batches of rovctl reproduce digital (short): one substep of the plant
+    # per sample (1 ms) or twenty, the difference of q for the qdot designs, the variants'
+    # per-run saturation limits and noise levels, the seeded noise of both sensors
+    make = design_factories()[design]
+    qdot = "difference" if "qdot" in make().input_labels else None
+    (names, params), *_ = [
+        (v, p) for d, _, v, p in digital._variant_runs(digital.VARIANTS) if d == delay
+    ]
+    loop = rovctl.sampled_loop(
+        make(),
+        rovctl.rov_pitch_plant(0.6, 3.0, 2.0, x0=cases.THESIS_X0),
+        Ts,
+        disturbance=rovctl.blocks.state_disturbance(0.1, 0.1),
+        u_max=digital.U_MAX,
+        delay=delay,
+        noise_std=digital.THETA_NOISE,
+        q_noise_std=digital.Q_NOISE,
+        qdot=qdot,
+    )
+    kept = [y for y in digital._KEPT if y in loop.output_labels]
+    _both(loop, 1.0, n_runs=len(names), params=params, outputs=kept, settling={"e1": 0.01})
+
+
+def _every_hardware_block():
+    return rovctl.sampled_loop(
+        rovctl.antsmc1(warn=False),
+        Ts=5e-3,
+        u_max=8.0,
+        delay=2,
+        rate_limit=400.0,
+        actuator_tau=0.02,
+        noise_std=1e-3,
+        q_noise_std=5e-3,
+        noise_bandwidth=20.0,
+        noise_seed=7,
+        quantization=2e-3,
+    )
+
+
+def test_a_sampled_loop_with_every_hardware_block_equals_numpy(quiet):
+    loop = _every_hardware_block()  # d is a loop input: a callable of t here
+    kw = dict(
+        x0={"plant_theta": [1.0, 0.5, -0.3]},
+        params={"noise.noise_std": np.array([0.0, 1e-3, 3e-3]), "rate_limit.rate": 400.0},
+        inputs=lambda t: 0.2 * np.sin(3.0 * t),
+        settling={"e1": 0.05},
+    )
+    got, _ = _both(loop, 0.5, **kw)
+    assert np.ptp(got.signal("theta_m")[:, 10] - got.signal("theta")[:, 10]) > 0  # noisy
+    before = compiled.trace_count()
+    # other noise levels, limits and input values of the same shapes: the same program
+    kw["params"] = {"noise.noise_std": np.array([2e-3, 0.0, 1e-3]), "rate_limit.rate": 50.0}
+    kw["inputs"] = lambda t: 0.1 + 0.0 * t
+    _both(loop, 0.5, **kw)
+    assert compiled.trace_count() == before
+
+
+def test_callable_inputs_at_every_stage_time(quiet):
     free = rovctl.tracking_loop(rovctl.ntsmc1(warn=False))  # d is a loop input
-    with pytest.raises(ValueError, match="input 'd' is a callable of t"):
-        rovctl.simulate_batch(free, 0.1, inputs=lambda t: 0.1 * t, backend="jax")
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", rovctl.TheoremConditionWarning)
-        digital = rovctl.sampled_loop(rovctl.ntsmc1(warn=False), Ts=0.01)
-    with pytest.raises(ValueError, match="discrete-time"):
-        rovctl.simulate_batch(digital, 0.1, backend="jax")
+    # ode4: stages at c = 1/2 (twice) and c = 1, each reading the callable at its own time
+    _both(free, 0.5, inputs=lambda t: 0.3 * np.sin(7.0 * t), **KEPT)
+
+
+def test_rates_and_values_at_settling_equal_numpy(quiet):
+    x0, params = _mismatch()
+    kw = dict(
+        x0=x0,
+        params=params,
+        outputs=["theta", "q", "u", "s"],
+        rates=["q", "u", "s"],
+        settling={"e1": 2.5, "s": 1.0},
+        at_settle={"e1": ["u", "theta"], "s": ["q"]},
+    )
+    run = rovctl.engine.batch.run_batch
+    want = run(LOOPS["ntsmc1"], 0.5, backend="numpy", **kw)
+    got = run(LOOPS["ntsmc1"], 0.5, backend="jax", **kw)
+    assert np.isfinite(want.metrics["u_at_settle_e1"]).all()  # every run settles
+    kept = {y: want.output_labels.index(y) for y in kw["outputs"]}
+    rated = [want.output_labels.index(f"d({y})/dt") for y in kw["rates"]]
+    plain = want.outputs[:, list(kept.values())]
+    both = (
+        dataclasses.replace(
+            got, outputs=got.outputs[:, list(kept.values())], output_labels=list(kept)
+        ),
+        dataclasses.replace(want, outputs=plain, output_labels=list(kept)),
+    )
+    _assert_same(*both)  # every metric (the values at settling too) and signal to 1e-9
+    # a rate is the difference quotient (y(x + eps f) - y(x)) / eps: the two engines' y,
+    # equal to rounding (measured here), differ by at most that, twice, over eps
+    for y, j in zip(kw["rates"], rated, strict=True):
+        dy = np.abs(got.signal(y) - want.signal(y)).max()
+        err = np.abs(got.outputs[:, j] - want.outputs[:, j]).max()
+        scale = np.abs(want.outputs[:, j]).max()
+        assert err <= 2.0 * dy / rovctl.engine.replay.RATE_STEP + RTOL * scale, (y, err, dy)
 
 
 def test_a_process_pool_does_not_fork_once_jax_is_loaded():
