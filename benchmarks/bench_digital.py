@@ -66,6 +66,7 @@ def main() -> None:
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         wn, cn, res_n = timed(lambda: digital_study(backend="numpy", **kw))
+        print(f"numpy done: {wn:.1f} s wall, {cn:.1f} s CPU", flush=True)
         wj, cj, res_j = timed(lambda: digital_study(backend="jax", **kw))
     load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
     print(f"digital study: {len(designs)} designs, t_final {args.t_final:g} s, load {load:.1f}")

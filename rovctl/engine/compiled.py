@@ -30,13 +30,33 @@ non-finite is flagged at that sample with its time, as the NumPy engine decides 
 keeps its column of the arrays (every operation is elementwise over the runs) but is
 masked out of the metrics (NaN) and its kept series are NaN from that sample on.
 
-**What compiles.** A continuous-time loop whose subsystems are all rovctl
-:class:`~rovctl.blocks.block.Block` objects (a user's own ``Block`` with kernels too), with
-external inputs that are numbers or arrays on the grid. A plain ``control.nlsys`` (its
-functions call NumPy), a kernel that branches on values or calls ``float()``, a
-discrete-time (sampled) loop, a callable input or kept rates cannot: ``backend='jax'``
-raises :class:`CompileError` naming the block and why, ``backend='auto'`` runs the NumPy
-engine with one :class:`rovctl.core.BackendFallbackWarning`.
+**Sampled loops.** A discrete-time loop (:func:`rovctl.sampled_loop`) runs as the NumPy
+engine iterates it: at each sample the signals in the plan's order and every subsystem's
+next state; a :func:`rovctl.discretize`'d system is its continuous plan traced with the
+same kernels, advanced by the Runge-Kutta substeps of
+:meth:`rovctl.engine.sampled.Sampling.advance` (a loop of the program). The discrete
+hardware blocks (delay, rate limiter, quantiser, saturation, actuator lag, the
+differenced rate) are rovctl blocks; the seeded noise of
+:func:`rovctl.blocks.sensor_noise` is tabulated on the host by its own generator and read
+from that table (:mod:`rovctl.engine.compiled_sampled`), so the sequence is the NumPy
+engine's. The plan's check that a probed subsystem's earlier outputs did not change is
+made at every sample and raised after the run (:class:`rovctl.core.FeedthroughError`).
+
+**Callable inputs, rates, values at settling.** A callable input ``f(t)`` is evaluated on
+the host before the run at every time the NumPy engine evaluates it (grid points and
+stage times) and read from those tables. The rates (``run_batch(..., rates=...)``) are
+the forward difference of :mod:`rovctl.engine.replay`, computed with the kept signals
+after the loop; the values at a settling sample (``at_settle=``) are captured in the loop
+by the recorder's rule.
+
+**What compiles.** A loop whose subsystems are all rovctl
+:class:`~rovctl.blocks.block.Block` objects (a user's own ``Block`` with kernels too), or
+discretized systems of such blocks, with external inputs that are numbers, arrays on the
+grid or callables of t. A plain ``control.nlsys`` (its functions call NumPy), alone or
+inside a discretized system, or a kernel that branches on values or calls ``float()``
+cannot: ``backend='jax'`` raises :class:`CompileError` naming the block and why,
+``backend='auto'`` runs the NumPy engine with one
+:class:`rovctl.core.BackendFallbackWarning`.
 """
 
 from __future__ import annotations
@@ -55,10 +75,14 @@ from ..core.backend import JAX_EXTRA, jax_available, jax_namespace, load_jax
 from ..core.measures import error_integrands, increment_measures, outside_band, running_peak
 from ..core.validation import BackendFallbackWarning
 from .compiled_sampled import (
+    PER_RUN,
+    SCALAR_PARAM,
     callable_tables,
     discretized_kernels,
     flatten,
     not_a_block,
+    param_layout,
+    param_values,
     sampled_obstacle,
     sequence_namespace,
     sequence_tables,
@@ -241,55 +265,6 @@ def _fallback(where: str, why: str) -> bool:
 # --- the program ---------------------------------------------------------------------------
 
 
-class _Static:
-    """A value compiled into a program (a callable parameter), compared by identity."""
-
-    __slots__ = ("value",)
-
-    def __init__(self, value) -> None:
-        self.value = value
-
-    def __hash__(self) -> int:
-        return id(self.value)
-
-    def __eq__(self, other) -> bool:
-        return isinstance(other, _Static) and other.value is self.value
-
-
-_SCALAR, _PER_RUN = "scalar", "per run"
-
-
-def _param_layout(blk_params: list[dict], per_run) -> tuple:
-    """Split the parameters into program inputs (numbers, per-run arrays) and constants.
-
-    Numbers stay numbers (a power with a scalar exponent is the cheaper one), the per-run
-    arrays (``per_run``: ``(subsystem index, name)`` pairs) are rows; anything else (a
-    callable gain, an array-valued constant) is compiled in.
-    """
-    rows = set(per_run)
-
-    def kind(i, k, v):
-        if (i, k) in rows:
-            return _PER_RUN
-        return _SCALAR if V.is_number(v) else _Static(v)
-
-    return tuple(
-        tuple((k, kind(i, k, v)) for k, v in sorted(p.items())) for i, p in enumerate(blk_params)
-    )
-
-
-def _param_values(blk_params: list[dict], layout: tuple, n: int) -> tuple:
-    """Return the program's parameter inputs: the numbers and the per-run rows."""
-    scalars, rows = [], []
-    for p, part in zip(blk_params, layout, strict=True):
-        for k, kind in part:
-            if kind == _SCALAR:
-                scalars.append(float(p[k]))
-            elif kind == _PER_RUN:
-                rows.append(np.asarray(p[k], dtype=float))
-    return np.array(scalars, dtype=float), np.array(rows, dtype=float).reshape(len(rows), n)
-
-
 def _input_layout(ext) -> tuple:
     return tuple(src[0] for src in ext.sources)
 
@@ -428,7 +403,7 @@ def run_compiled(
     grid = st.grid
     rec = Recorder.of(plan, st, n, rates=rates, at_settle=at_settle, series=False)
     flat = flatten(plan, blk_params, per_run)
-    layout = _param_layout(flat.params, flat.per_run)
+    layout = param_layout(flat.params, flat.per_run)
     inputs = _input_layout(ext)
     seqs = sequences_of(plan, flat)
     key = (
@@ -448,7 +423,7 @@ def run_compiled(
     )
     build = lambda: _build(jax, plan, rec, st, layout, inputs, flat, seqs)  # noqa: E731
     program = _program(plan, key, build)
-    P = _param_values(flat.params, layout, n)
+    P = param_values(flat.params, layout, n)
     tol = np.array([tol for _, _, tol in rec.settle], dtype=float)
     consts = np.array([src[1] if src[0] == "const" else 0.0 for src in ext.sources], float)
     on_grid = [src[1] for src in ext.sources if src[0] == "grid"]
@@ -596,9 +571,9 @@ def _build(jax, plan, rec, st, layout, inputs, flat, seqs):
         numbers, per_run = iter(P[0]), iter(P[1])
 
         def value(kind):
-            if kind == _SCALAR:
+            if kind == SCALAR_PARAM:
                 return next(numbers)
-            return next(per_run) if kind == _PER_RUN else kind.value
+            return next(per_run) if kind == PER_RUN else kind.value
 
         params = [{k: value(kind) for k, kind in part} for part in layout]
 

@@ -29,22 +29,86 @@ from typing import NamedTuple
 
 import numpy as np
 
+from ..core import validation as V
 from .discrete import Discretized
 from .evaluation import combination, evaluator
 from .plan import LoopPlan, loop_plan
 from .solvers import rk_step_values, stage_time
 
 __all__ = [
+    "PER_RUN",
+    "SCALAR_PARAM",
     "Flat",
+    "Static",
     "callable_tables",
     "discretized_kernels",
     "flatten",
     "not_a_block",
+    "param_layout",
+    "param_values",
     "sampled_obstacle",
     "sequence_namespace",
     "sequence_tables",
     "sequences_of",
 ]
+
+
+class Static:
+    """A value compiled into a program (a callable parameter), compared by identity.
+
+    Parameters
+    ----------
+    value : object
+        The value.
+    """
+
+    __slots__ = ("value",)
+
+    def __init__(self, value) -> None:
+        self.value = value
+
+    def __hash__(self) -> int:
+        """Hash by the value's identity."""
+        return id(self.value)
+
+    def __eq__(self, other) -> bool:
+        """Equal when holding the identical value."""
+        return isinstance(other, Static) and other.value is self.value
+
+
+SCALAR_PARAM, PER_RUN = "scalar", "per run"
+"""How :func:`param_layout` marks a number, and a per-run array, among the parameters."""
+
+
+def param_layout(blk_params: list[dict], per_run) -> tuple:
+    """Split the parameters into program inputs (numbers, per-run arrays) and constants.
+
+    Numbers stay numbers (a power with a scalar exponent is the cheaper one), the per-run
+    arrays (``per_run``: ``(subsystem index, name)`` pairs) are rows; anything else (a
+    callable gain, an array-valued constant) is compiled in.
+    """
+    rows = set(per_run)
+
+    def kind(i, k, v):
+        if (i, k) in rows:
+            return PER_RUN
+        return SCALAR_PARAM if V.is_number(v) else Static(v)
+
+    return tuple(
+        tuple((k, kind(i, k, v)) for k, v in sorted(p.items())) for i, p in enumerate(blk_params)
+    )
+
+
+def param_values(blk_params: list[dict], layout: tuple, n: int) -> tuple:
+    """Return the program's parameter inputs: the numbers and the per-run rows."""
+    scalars, rows = [], []
+    for p, part in zip(blk_params, layout, strict=True):
+        for k, kind in part:
+            if kind == SCALAR_PARAM:
+                scalars.append(float(p[k]))
+            elif kind == PER_RUN:
+                rows.append(np.asarray(p[k], dtype=float))
+    return np.array(scalars, dtype=float), np.array(rows, dtype=float).reshape(len(rows), n)
 
 
 def not_a_block(name: str, system, inside: str | None = None) -> str:
