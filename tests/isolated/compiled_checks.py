@@ -385,6 +385,41 @@ def test_rates_and_values_at_settling_equal_numpy(quiet):
         assert err <= 2.0 * dy / rovctl.engine.replay.RATE_STEP + RTOL * scale, (y, err, dy)
 
 
+def _hidden_feedthrough():
+    """A sampled block whose output z reads v only past 1.05e7, where no probe lands."""
+    inner = Block(
+        lambda t, x, u, p, m: [0.0 * x[0]],
+        lambda t, x, u, p, m: [x[0], m.where(abs(u[0]) > 1.05e7, 1.0, 0.0 * x[0]), u[0]],
+        params={},
+        inputs=["v"],
+        outputs=["y", "z", "w"],
+        states=["y"],
+        name="a",
+        initial_state=[1.0],
+    )
+    gain = Block(
+        None,
+        lambda t, x, u, p, m: [1e8 * m.time.number(t) * u[0]],
+        params={},
+        inputs=["y"],
+        outputs=["v"],
+        states=[],
+        name="b",
+        dt=0.01,
+    )
+    a = rovctl.discretize(inner, 0.01, method="euler")
+    return ct.interconnect([a, gain], inplist=[], outlist=["a.y", "a.z", "a.w"], name="hidden")
+
+
+def test_a_probed_feedthrough_that_fails_is_reported_as_by_numpy():
+    # a is evaluated for y and z (probed: z reads nothing), then b, then a for w; z
+    # changes when v = 1e8 t exceeds 1.05e7: first at t = 0.11 s
+    loop = _hidden_feedthrough()
+    for backend in ("numpy", "jax"):
+        with pytest.raises(rovctl.core.FeedthroughError, match=r"'z' of system 'a' .* 0\.11 s"):
+            rovctl.simulate_batch(loop, 0.2, backend=backend)
+
+
 def test_a_process_pool_does_not_fork_once_jax_is_loaded():
     # JAX runs threads; forking a process with threads can deadlock the child
     from rovctl.engine.sweeps import make_executor
