@@ -610,7 +610,7 @@ def simulate_batch(
     backend : {'numpy', 'jax', 'auto'}, default 'numpy'
         The engine: ``'numpy'`` (every loop), ``'jax'`` (the compiled engine of
         :mod:`rovctl.engine.compiled`, the same numbers to 1e-9: a loop of rovctl blocks,
-        continuous time, inputs that are numbers or arrays on the grid; needs the
+        continuous or sampled, any external inputs; needs the
         optional extra, ``pip install 'rovctl[jax]'``) or ``'auto'`` (compiled when JAX
         is installed and the loop compiles, else NumPy with a
         :class:`rovctl.core.BackendFallbackWarning` saying why). See the docs'
