@@ -4,7 +4,8 @@ JAX starts threads when it loads, and a process with threads must not fork (JAX 
 that the child can deadlock). The suite's workers fork process pools (sweeps, tunings,
 the worker-kill tests), so the checks that load JAX, ``tests/isolated/compiled_checks.py``
 (the compiled engine against the NumPy engine to 1e-9 on every design's loop, the
-observers, a user's block, every solver, non-finite runs, the refusals), run here in a
+observers, a user's block, every solver, non-finite runs, the digital study's sampled
+loops and one with every hardware block, callable inputs, rates, the refusals), run here in a
 fresh ``python -m pytest`` instead, one process that exits when they are done.
 """
 
