@@ -7,9 +7,11 @@ wall clock and CPU time of each, their ratio, and how far the two results are ap
 (the largest relative difference of every per-run metric, and the metrics that differ
 by more than 1e-9, with their design, variant and sample time). The issue's target: the
 study in <= 90 s. The compiled figure includes every compilation (one program per design,
-sample time and batch: the study's loops differ in structure) and JAX's import.
+sample time and batch: the study's loops differ in structure; they are compiled on every
+core at once, :data:`rovctl.studies.digital.COMPILED_WORKERS`) and JAX's import.
 
-Run: ``python benchmarks/bench_digital.py [--designs ntsmc1,pid] [--t-final 20]``.
+Run: ``python benchmarks/bench_digital.py [--designs ntsmc1,pid] [--t-final 20]
+[--one-at-a-time]``.
 """
 
 import argparse
@@ -18,6 +20,7 @@ import os
 import time
 import warnings
 
+from rovctl.studies import digital
 from rovctl.studies.comparison import COMPARED_DESIGNS
 from rovctl.studies.digital import METRICS, digital_study
 
@@ -28,6 +31,11 @@ def _args():
     ap = argparse.ArgumentParser()
     ap.add_argument("--designs", default=",".join(COMPARED_DESIGNS))
     ap.add_argument("--t-final", type=float, default=20.0)
+    ap.add_argument(
+        "--one-at-a-time",
+        action="store_true",
+        help="also time the compiled study with one batch at a time (COMPILED_WORKERS = 1)",
+    )
     return ap.parse_args()
 
 
@@ -67,6 +75,11 @@ def main() -> None:
         warnings.simplefilter("ignore")
         wn, cn, res_n = timed(lambda: digital_study(backend="numpy", **kw))
         print(f"numpy done: {wn:.1f} s wall, {cn:.1f} s CPU", flush=True)
+        if args.one_at_a_time:
+            digital.COMPILED_WORKERS = 1
+            w1, c1, _ = timed(lambda: digital_study(backend="jax", **kw))
+            digital.COMPILED_WORKERS = None
+            print(f"jax, one batch at a time: {w1:.1f} s wall, {c1:.1f} s CPU", flush=True)
         wj, cj, res_j = timed(lambda: digital_study(backend="jax", **kw))
     load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
     print(f"digital study: {len(designs)} designs, t_final {args.t_final:g} s, load {load:.1f}")

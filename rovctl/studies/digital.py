@@ -25,7 +25,8 @@ The runs go through the batch engine (:func:`rovctl.simulate_batch`): per design
 sample time one batch holds ``ideal``, ``saturation`` and ``noise`` (the same loop with
 per-run saturation limits and noise levels; a limit of :data:`NO_LIMIT` and a noise of 0
 reproduce the ideal loop exactly) and one the two delayed variants (the PID: one batch
-per delay and limit).
+per delay and limit). On the compiled engine (``backend='jax'``) each batch is a program of
+its own, and :data:`COMPILED_WORKERS` batches are compiled and run at once, from threads.
 
 The result, also the JSON of ``rovctl reproduce digital --format json`` (non-finite
 numbers as null, no time series)::
@@ -53,7 +54,9 @@ log-log axes.
 from __future__ import annotations
 
 import math
+import os
 from collections.abc import Sequence
+from concurrent.futures import ThreadPoolExecutor
 
 import control as ct
 import numpy as np
@@ -71,6 +74,7 @@ from .audits.compare import bound_holds, bounds_report
 from .comparison import COMPARED_DESIGNS, SETTLE_BAND, design_factories
 
 __all__ = [
+    "COMPILED_WORKERS",
     "DIGITAL_TS",
     "METRICS",
     "NOISE_SEED",
@@ -268,61 +272,71 @@ def digital_study(
     runs: dict = {}
     series: dict = {}
     bar = progress_bar(progress, len(designs) * len(sample_times), "digital", "design x Ts")
+    jobs = []  # one batch each: (design, Ts index, Ts, variant names, the bounds' loop)
+    loops = []
+    for d in designs:
+        make = table[d]
+        probe = make()
+        qdot = "difference" if "qdot" in probe.input_labels else None
+        continuous = case_loop(make()) if d in controllers else None
+        runs[d] = {v: [None] * len(sample_times) for v in variants}
+        for j, ts in enumerate(sample_times):
+            for delay, knows, names, params in _variant_runs(variants, "u_max" in probe.params):
+                loop = sampled_loop(
+                    make(u_max=U_MAX) if knows else make(),
+                    rov_pitch_plant(0.6, 3.0, 2.0, x0=THESIS_X0),
+                    ts,
+                    disturbance=state_disturbance(0.1, 0.1),
+                    dt=dt,
+                    u_max=U_MAX,
+                    delay=delay,
+                    noise_std=THETA_NOISE,
+                    q_noise_std=Q_NOISE,
+                    noise_seed=NOISE_SEED,
+                    qdot=qdot,
+                )
+                jobs.append((d, j, ts, names, continuous))
+                loops.append((loop, names, params))
+
+    def batch(job):
+        loop, names, params = job
+        return simulate_batch(
+            loop,
+            t_final,
+            n_runs=len(names),
+            params=params,
+            outputs=[y for y in _KEPT if y in loop.output_labels],
+            settling={"e1": SETTLE_BAND},
+            progress=False,
+            backend=backend,
+        )
+
     try:
-        for d in designs:
-            make = table[d]
-            probe = make()
-            qdot = "difference" if "qdot" in probe.input_labels else None
-            groups = _variant_runs(variants, aware="u_max" in probe.params)
-            continuous = case_loop(make()) if d in controllers else None
-            runs[d] = {v: [None] * len(sample_times) for v in variants}
-            for j, ts in enumerate(sample_times):
-                for delay, knows, names, params in groups:
-                    loop = sampled_loop(
-                        make(u_max=U_MAX) if knows else make(),
-                        rov_pitch_plant(0.6, 3.0, 2.0, x0=THESIS_X0),
-                        ts,
-                        disturbance=state_disturbance(0.1, 0.1),
-                        dt=dt,
-                        u_max=U_MAX,
-                        delay=delay,
-                        noise_std=THETA_NOISE,
-                        q_noise_std=Q_NOISE,
-                        noise_seed=NOISE_SEED,
-                        qdot=qdot,
+        for k, res in enumerate(_in_order(batch, loops, _workers(backend))):
+            d, j, ts, names, continuous = jobs[k]
+            sig = {name: res.signal(name) for name in ("e1", "u")}
+            for i, v in enumerate(names):
+                m = _run_metrics(res.time, sig, res.metrics, i, t_final)
+                m["bounds"] = None
+                if continuous is not None:
+                    resp = ct.TimeResponseData(
+                        res.time,
+                        res.outputs[i],
+                        output_labels=res.output_labels,
+                        issiso=False,
                     )
-                    res = simulate_batch(
-                        loop,
-                        t_final,
-                        n_runs=len(names),
-                        params=params,
-                        outputs=[y for y in _KEPT if y in loop.output_labels],
-                        settling={"e1": SETTLE_BAND},
-                        progress=False,
-                        backend=backend,
-                    )
-                    sig = {name: res.signal(name) for name in ("e1", "u")}
-                    for i, v in enumerate(names):
-                        m = _run_metrics(res.time, sig, res.metrics, i, t_final)
-                        m["bounds"] = None
-                        if continuous is not None:
-                            resp = ct.TimeResponseData(
-                                res.time,
-                                res.outputs[i],
-                                output_labels=res.output_labels,
-                                issiso=False,
-                            )
-                            rep = bounds_report(continuous, response=resp, warn=False)
-                            m["bounds"] = _bounds(rep, t_final)
-                        runs[d][v][j] = m
-                        if v == "ideal" and any(math.isclose(ts, f) for f in figure_ts):
-                            series.setdefault(d, {})[ts] = {
-                                "time": res.time,
-                                "e1": sig["e1"][i].copy(),
-                                "u": sig["u"][i].copy(),
-                            }
-                if bar is not None:  # one (design, Ts): every variant of it is done
-                    bar.update()
+                    rep = bounds_report(continuous, response=resp, warn=False)
+                    m["bounds"] = _bounds(rep, t_final)
+                runs[d][v][j] = m
+                if v == "ideal" and any(math.isclose(ts, f) for f in figure_ts):
+                    series.setdefault(d, {})[ts] = {
+                        "time": res.time,
+                        "e1": sig["e1"][i].copy(),
+                        "u": sig["u"][i].copy(),
+                    }
+            last = k + 1 == len(jobs) or jobs[k + 1][:2] != (d, j)
+            if bar is not None and last:  # one (design, Ts): every variant of it is done
+                bar.update()
     finally:
         if bar is not None:
             bar.close()
@@ -345,6 +359,38 @@ def digital_study(
     result["series"] = series
     result["seconds"] = _time.perf_counter() - start
     return result
+
+
+COMPILED_WORKERS: int | None = None
+"""Batches run at once on the compiled engine (None: one per core this process may use).
+
+Each batch of the study is its own compiled program (the loops differ in structure);
+compiling one releases the interpreter, so the batches are compiled and run on every
+core, from threads, while the NumPy engine runs them one after the other."""
+
+
+def _workers(backend: str) -> int:
+    """Return how many batches run at once: one with NumPy, one per core when compiled."""
+    if backend == "numpy":
+        return 1
+    if COMPILED_WORKERS is not None:
+        return max(1, int(COMPILED_WORKERS))
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:  # not Linux
+        return os.cpu_count() or 1
+
+
+def _in_order(fn, items, workers: int):
+    """Yield ``fn(item)`` for each item in order, computed by `workers` threads."""
+    if workers <= 1:
+        yield from map(fn, items)
+        return
+    pool = ThreadPoolExecutor(workers)
+    try:
+        yield from pool.map(fn, items)
+    finally:
+        pool.shutdown(wait=True, cancel_futures=True)
 
 
 def steady_error_slopes(result: dict, *, max_ts: float | None = None) -> dict:
