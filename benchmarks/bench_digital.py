@@ -31,6 +31,7 @@ def _args():
     ap = argparse.ArgumentParser()
     ap.add_argument("--designs", default=",".join(COMPARED_DESIGNS))
     ap.add_argument("--t-final", type=float, default=20.0)
+    ap.add_argument("--no-numpy", action="store_true", help="compiled runs only")
     ap.add_argument(
         "--one-at-a-time",
         action="store_true",
@@ -73,8 +74,14 @@ def main() -> None:
     kw = dict(designs=designs, t_final=args.t_final, progress=False)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        wn, cn, res_n = timed(lambda: digital_study(backend="numpy", **kw))
-        print(f"numpy done: {wn:.1f} s wall, {cn:.1f} s CPU", flush=True)
+        if args.no_numpy:  # the compiled runs only (their results compared with each other)
+            digital.COMPILED_WORKERS = 1
+            wn, cn, res_n = timed(lambda: digital_study(backend="jax", **kw))
+            digital.COMPILED_WORKERS = None
+            print("(no NumPy run: 'numpy' below is the compiled study, one batch at a time)")
+        else:
+            wn, cn, res_n = timed(lambda: digital_study(backend="numpy", **kw))
+        print(f"first done: {wn:.1f} s wall, {cn:.1f} s CPU", flush=True)
         if args.one_at_a_time:
             digital.COMPILED_WORKERS = 1
             w1, c1, _ = timed(lambda: digital_study(backend="jax", **kw))
