@@ -312,6 +312,21 @@ def test_the_digital_study_loops_equal_numpy(design, Ts, delay, quiet):
     _both(loop, 1.0, n_runs=len(names), params=params, outputs=kept, settling={"e1": 0.01})
 
 
+def test_the_digital_study_on_the_compiled_engine(monkeypatch, quiet):
+    # two batches (with and without the delay) compiled and run at once, from threads
+    monkeypatch.setattr(digital, "COMPILED_WORKERS", 2)
+    kw = dict(designs=["ntsmc1"], Ts=[0.05], variants=["ideal", "delay"], t_final=5.5)
+    got = digital.digital_study(backend="jax", **kw)
+    want = digital.digital_study(backend="numpy", **kw)
+    for v in kw["variants"]:
+        g, w = got["runs"]["ntsmc1"][v][0], want["runs"]["ntsmc1"][v][0]
+        for name in digital.METRICS:
+            np.testing.assert_allclose(g[name], w[name], rtol=RTOL, atol=0, err_msg=name)
+        assert {k: b["holds"] for k, b in g["bounds"].items()} == {
+            k: b["holds"] for k, b in w["bounds"].items()
+        }
+
+
 def _every_hardware_block():
     return rovctl.sampled_loop(
         rovctl.antsmc1(warn=False),
