@@ -38,7 +38,7 @@ def pytest_collection_modifyitems(config, items):
     items.sort(key=lambda it: 0 if it.nodeid.split("::", 1)[0] in LONG_FIRST else 1)
 
 
-SPLIT_FILES = ("tests/test_examples.py",)
+SPLIT_FILES = ("tests/test_examples.py", "tests/test_compiled.py")
 """Files whose tests share no module fixtures: spread over both workers (the gallery)."""
 
 LONG_FIRST = ("tests/test_examples.py", "tests/test_compiled.py", "tests/test_comparison.py")

@@ -4,10 +4,12 @@ JAX starts threads when it loads, and a process with threads must not fork (JAX 
 that the child can deadlock). The suite's workers fork process pools (sweeps, tunings,
 the worker-kill tests), so the checks that load JAX, ``tests/isolated/compiled_checks.py``
 (the compiled engine against the NumPy engine to 1e-9 on every design's loop, the
-observers, a user's block, every solver, non-finite runs, the refusals) and
+observers, a user's block, every solver, non-finite runs, the digital study's sampled
+loops and one with every hardware block, callable inputs, rates, the refusals) and
 ``tests/isolated/backend_checks.py`` (the default backend 'auto', ``simulate`` compiled,
-the cost guard on the compiled path), run here in a fresh ``python -m pytest`` instead,
-one process that exits when they are done.
+the cost guard on the compiled path), run here in fresh ``python -m pytest`` processes
+instead, one per file (each its own xdist group, so the two run on both workers), each
+exiting when its checks are done.
 """
 
 import os
@@ -22,8 +24,8 @@ CHECKS = ("compiled_checks.py", "backend_checks.py")
 """The files of tests/isolated/ (the default backend is not pinned there: 'auto')."""
 
 
-@pytest.mark.xdist_group("jax")
-def test_compiled_engine_checks_pass_in_their_own_interpreter():
+@pytest.mark.parametrize("checks", CHECKS)
+def test_compiled_engine_checks_pass_in_their_own_interpreter(checks):
     env = {
         **{k: v for k, v in os.environ.items() if k != "ROVCTL_BACKEND"},  # 'auto' there
         "ROVCTL_ISOLATED": "1",
@@ -31,7 +33,7 @@ def test_compiled_engine_checks_pass_in_their_own_interpreter():
     }
     cmd = [sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", "-n", "0"]
     run = subprocess.run(
-        [*cmd, "-o", "addopts=", *(str(HERE / "isolated" / f) for f in CHECKS)],
+        [*cmd, "-o", "addopts=", str(HERE / "isolated" / checks)],
         cwd=HERE.parent,
         env=env,
         capture_output=True,

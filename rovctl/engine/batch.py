@@ -435,15 +435,14 @@ def run_batch(
     needs_array = st.keep is not None or _on_grid(inputs)
     T = grid.array() if needs_array else None
     ext = ExternalInputs(plan.input_labels, inputs, T)
+    at_settle = _check_at_settle(plan, at_settle, st.settling)
     done = run_if_compiled(
         backend, plan, blk_params, per_run, X0, st, ext, rates, where, at_settle, guard
     )
     if done is not None:
         return _result(plan, st, rates, *done)
     rhs, ctx = plan.array_evaluator(blk_params, X0, where=where, per_run=per_run)
-    rec = Recorder.of(
-        plan, st, n, rates=rates, at_settle=_check_at_settle(plan, at_settle, st.settling)
-    )
+    rec = Recorder.of(plan, st, n, rates=rates, at_settle=at_settle)
     bar = progress_bar(progress, grid.n_points, where, "step", delay=2.0)
     if guard is not None and not guard.watch(grid.n_points, n, st.t_final, st.dt, bar):
         guard = None
@@ -614,7 +613,7 @@ def simulate_batch(
     backend : {'numpy', 'jax', 'auto'}, optional
         The engine: ``'numpy'`` (every loop), ``'jax'`` (the compiled engine of
         :mod:`rovctl.engine.compiled`, the same numbers to 1e-9: a loop of rovctl blocks,
-        continuous time, inputs that are numbers or arrays on the grid; needs the
+        continuous or sampled, any external inputs; needs the
         optional extra, ``pip install 'rovctl[jax]'``) or ``'auto'`` (compiled when JAX
         is installed and the loop compiles, else NumPy with a
         :class:`rovctl.core.BackendFallbackWarning` saying why; without JAX, said once
