@@ -77,8 +77,6 @@ from ..core.backend import JAX_EXTRA, jax_available, jax_namespace, load_jax
 from ..core.config import BACKENDS, check_backend, resolve_backend
 from ..core.measures import error_integrands, increment_measures, outside_band, running_peak
 from ..core.validation import BackendFallbackWarning
-from .cost import COMPILE_SECONDS_MAX, COMPILED_PILOT_RUN_STEPS, PilotDone, obviously_short
-from .grid import FixedGrid
 from .compiled_sampled import (
     PER_RUN,
     SCALAR_PARAM,
@@ -93,7 +91,9 @@ from .compiled_sampled import (
     sequence_tables,
     sequences_of,
 )
+from .cost import COMPILE_SECONDS_MAX, COMPILED_PILOT_RUN_STEPS, PilotDone, obviously_short
 from .evaluation import evaluator, feedthrough_error
+from .grid import FixedGrid
 from .inputs import ExternalInputs, grid_value
 from .plan import LoopPlan
 from .recorder import Recorder
