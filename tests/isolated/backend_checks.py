@@ -15,6 +15,7 @@ each signal's largest magnitude is required of both comparisons.
 
 import warnings
 
+import control as ct
 import numpy as np
 import pytest
 
@@ -103,13 +104,26 @@ def test_simulate_compiled_inputs_and_fallback():
     got = rovctl.simulate(blk, 0.5, inputs=f, params={"k": 2.0}, backend="jax")
     _same_response(got, want)
     np.testing.assert_array_equal(got.inputs, f[None, :])
-    # a callable input does not compile: 'auto' is the python-control path, one warning
-    with pytest.warns(BackendFallbackWarning, match="input 'f' is a callable") as rec:
+    # a callable input compiles too (tabulated on the host at the stage times): no warning
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", BackendFallbackWarning)
         auto = rovctl.simulate(blk, 0.5, inputs=np.cos, backend="auto")
+    _same_response(auto, rovctl.simulate(blk, 0.5, inputs=np.cos))
+    # a plain control.nlsys does not compile: 'auto' is the python-control path, one warning
+    plain = ct.nlsys(
+        lambda t, x, u, p: -x + u,
+        lambda t, x, u, p: x,
+        states=1,
+        inputs=1,
+        outputs=1,
+        name="plain",
+    )
+    with pytest.warns(BackendFallbackWarning, match="'plain'") as rec:
+        auto = rovctl.simulate(plain, 0.5, inputs=f, backend="auto")
     assert len(rec) == 1
-    np.testing.assert_array_equal(auto.outputs, rovctl.simulate(blk, 0.5, inputs=np.cos).outputs)
-    with pytest.raises(compiled.CompileError, match="input 'f' is a callable"):
-        rovctl.simulate(blk, 0.5, inputs=np.cos, backend="jax")
+    np.testing.assert_array_equal(auto.outputs, rovctl.simulate(plain, 0.5, inputs=f).outputs)
+    with pytest.raises(compiled.CompileError, match="'plain'"):
+        rovctl.simulate(plain, 0.5, inputs=f, backend="jax")
 
 
 def test_simulate_compiled_non_finite_is_a_simulation_error():
