@@ -146,7 +146,7 @@ def set_defaults(*, backend: str | None = None) -> None:
     >>> rovctl.set_defaults(backend="numpy")
     >>> rovctl.config.defaults["backend"]
     'numpy'
-    >>> rovctl.reset_defaults()
+    >>> rovctl.config.reset_defaults()
     """
     if backend is not None:
         defaults["backend"] = check_backend(backend)

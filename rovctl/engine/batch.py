@@ -432,7 +432,7 @@ def run_batch(
         )
     X0 = plan.stack_states(parsed, n)
     grid = st.grid
-    needs_array = st.keep is not None or _on_grid(inputs)
+    needs_array = st.keep is not None or inputs_on_grid(inputs)
     T = grid.array() if needs_array else None
     ext = ExternalInputs(plan.input_labels, inputs, T)
     at_settle = _check_at_settle(plan, at_settle, st.settling)
@@ -496,10 +496,10 @@ def _check_at_settle(plan: LoopPlan, at_settle, settling) -> dict[str, list[str]
     return out
 
 
-def _on_grid(inputs) -> bool:
+def inputs_on_grid(inputs) -> bool:
     """Return True when some external input is given as an array on the time grid."""
     if isinstance(inputs, Mapping):
-        return any(_on_grid(v) for v in inputs.values())
+        return any(inputs_on_grid(v) for v in inputs.values())
     return not (inputs is None or callable(inputs) or np.ndim(inputs) == 0)
 
 

@@ -217,7 +217,7 @@ def _choose(backend: str | None, plan, ext, rates, where: str, at_settle=None) -
         return True
     if backend == "jax":
         raise CompileError(f"{where}: backend='jax': {why}")
-    return _fallback(where, why)
+    return fallback(where, why)
 
 
 def engine_for(backend: str | None, plan, ext, where: str, rates=(), at_settle=None) -> str:
@@ -244,7 +244,7 @@ def engine_for(backend: str | None, plan, ext, where: str, rates=(), at_settle=N
     return backend if _choose(backend, plan, ext, rates, where, at_settle) else "numpy"
 
 
-def _fallback(where: str, why: str) -> bool:
+def fallback(where: str, why: str) -> bool:
     """Warn that ``backend='auto'`` runs the NumPy engine, and why; return False."""
     warnings.warn(
         f"{where}: backend='auto' runs the NumPy engine: {why}",
@@ -267,7 +267,7 @@ def _fallback_no_jax(where: str) -> bool:
         said, _NO_JAX_SAID[0] = _NO_JAX_SAID[0], True
     if said:
         return False
-    return _fallback(where, f"JAX is not installed ({JAX_EXTRA}; said once per process)")
+    return fallback(where, f"JAX is not installed ({JAX_EXTRA}; said once per process)")
 
 
 # --- the program ---------------------------------------------------------------------------
@@ -339,7 +339,7 @@ def run_if_compiled(
     except CompileError as exc:
         if backend == "jax":
             raise CompileError(f"{where}: backend='jax': {exc}") from None
-        _fallback(where, str(exc))
+        fallback(where, str(exc))
         return None
 
 

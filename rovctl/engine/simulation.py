@@ -12,7 +12,7 @@ from ..core import pycontrol
 from ..core.config import resolve_backend
 from ..core.validation import SimulationError, guard_nonfinite
 from .batch import check_settings
-from .compiled import _fallback, run_if_compiled
+from .compiled import fallback, run_if_compiled
 from .cost import CostGuard, check_estimate, check_max_seconds, simulate_estimate
 from .evaluation import OUT
 from .grid import FixedGrid
@@ -70,7 +70,7 @@ def _simulate_compiled(plan, tf, step, method, solver, params, blk_params, x0, i
         why = f"the solver {solver!r} is adaptive; the compiled engine steps on a fixed grid"
         if be == "jax":
             raise ValueError(f"simulate: backend='jax': {why}")
-        _fallback("simulate", why)
+        fallback("simulate", why)
         return None
     parsed, _ = plan.initial_states(x0, batch=True)
     X0 = plan.stack_states(parsed, 1)

@@ -35,7 +35,7 @@ from ..core import validation as V
 from ..core.journal import array_digest, identity, open_journal, package_versions
 from ..core.progress import progress_bar
 from ..core.records import MetricTable, RunTable
-from .batch import AUTO, BatchResult, _on_grid, check_settings, run_batch, warn_nonfinite
+from .batch import AUTO, BatchResult, check_settings, inputs_on_grid, run_batch, warn_nonfinite
 from .compiled import engine_for
 from .cost import PilotDone, check_max_seconds, job_guard
 from .inputs import ExternalInputs
@@ -551,7 +551,7 @@ def sweep(
     st = check_settings(
         plan, t_final, dt, solver, None, 1, metrics_only, errors, control, settling, total
     )
-    T = st.grid.array() if _on_grid(inputs) else None
+    T = st.grid.array() if inputs_on_grid(inputs) else None
     engine = engine_for(backend, plan, ExternalInputs(plan.input_labels, inputs, T), "sweep")
     if executor is None and engine != "numpy":
         executor = "serial"

@@ -61,12 +61,12 @@ from .reports import format_audit, format_bounds_report, format_bounds_table
 from .runs import (
     ANALYZERS,
     Chunk,
-    _kept,
-    _reaching_capture,
-    _reaching_values,
-    _simulate_chunk,
     error_envelope_signal,
     error_signals,
+    kept_signals,
+    reaching_capture,
+    reaching_values,
+    simulate_chunk,
 )
 
 __all__ = [
@@ -425,7 +425,7 @@ def audit(
         )
 
     caught: list[str] = []
-    rates = _kept(spec)[1]
+    rates = kept_signals(spec)[1]
     with warnings.catch_warnings(record=True) as wlist:
         warnings.simplefilter("always", TheoremConditionWarning)
         loop = spec.build()
@@ -435,7 +435,7 @@ def audit(
         pdraw = {where[k][1]: v for k, v in drawn.items() if where[k][0] == "param"}
         plan.resolve_params(pdraw or None, batch=True, where="ranges")  # every draw, once
     ext = ExternalInputs(plan.input_labels, 0.0, None)
-    engine = engine_for(backend, plan, ext, "audit", rates, _reaching_capture(spec))
+    engine = engine_for(backend, plan, ext, "audit", rates, reaching_capture(spec))
     with warnings.catch_warnings(record=True) as more:
         warnings.simplefilter("always", TheoremConditionWarning)
         fingerprint = {
@@ -587,14 +587,12 @@ def _audit_chunk(
     start = sl.start
     cx0 = {k: v[sl] for k, v in x0.items()}
     cpar = {k: v[sl] for k, v in pdraw.items()}
-    res, Y, settle = _simulate_chunk(
-        loop, spec, tf, step, decimate, cx0, cpar, tol, guard, backend
-    )
+    res, Y, settle = simulate_chunk(loop, spec, tf, step, decimate, cx0, cpar, tol, guard, backend)
     time = res.time
     blk, _, per_run = plan.resolve_params(cpar or None, batch=True, validate=False)
     (own, own_keys), (plant, plant_keys) = _block_params(plan, blk, per_run, spec)
     alive = np.flatnonzero(res.finite)
-    at = _reaching_values(spec, res)
+    at = reaching_values(spec, res)
     if alive.size == res.n_runs:  # every run finite: no copies
         chunk = Chunk(time, Y, settle, own, plant, tol, at)
     else:

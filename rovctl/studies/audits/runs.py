@@ -534,16 +534,42 @@ def error_envelope_signal(kind: str, Y: dict) -> np.ndarray:
 # --- simulating a chunk of runs ------------------------------------------------------
 
 
-def _kept(spec: AuditDesign) -> tuple[list[str], list[str]]:
+def kept_signals(spec: AuditDesign) -> tuple[list[str], list[str]]:
     """Return the signals an audit keeps: ``(outputs, rates)``."""
     names = list(dict.fromkeys(spec.signals.values()))
     outputs = [n for n in names if rated_signal(n) is None]
     return outputs, [rated_signal(n) for n in names if rated_signal(n) is not None]
 
 
-def _simulate_chunk(loop, spec, tf, step, decimate, x0, pdraw, tol, guard=None, backend=None):
+def simulate_chunk(loop, spec, tf, step, decimate, x0, pdraw, tol, guard=None, backend=None):
+    """Simulate one chunk of an audit's runs and read its roles' signals and settling times.
+
+    Parameters
+    ----------
+    loop : control.InterconnectedSystem
+        The audited loop.
+    spec : rovctl.studies.registry.AuditDesign
+        The design's roles, settling roles and kind.
+    tf, step : float
+        Horizon and step, s.
+    decimate : int
+        Keep every `decimate`-th sample of the series.
+    x0, pdraw : dict
+        Drawn initial states and parameters, arrays of shape (n_runs,).
+    tol : dict of str to float
+        Settling band of each settling role.
+    guard : rovctl.engine.cost.CostGuard, optional
+        The job's cost guard.
+    backend : str, optional
+        The engine (:func:`rovctl.simulate_batch`'s `backend`).
+
+    Returns
+    -------
+    tuple
+        ``(result, {role: series (n_runs, n_time)}, {role: settling times (n_runs,)})``.
+    """
     sig = spec.signals
-    outputs, rates = _kept(spec)
+    outputs, rates = kept_signals(spec)
     res = run_batch(
         loop,
         tf,
@@ -556,7 +582,7 @@ def _simulate_chunk(loop, spec, tf, step, decimate, x0, pdraw, tol, guard=None, 
         errors=(),
         control=None,
         settling={sig[r]: tol[r] for r in spec.settle},
-        at_settle=_reaching_capture(spec),
+        at_settle=reaching_capture(spec),
         progress=False,
         validate=False,
         where="audit",
@@ -568,7 +594,7 @@ def _simulate_chunk(loop, spec, tf, step, decimate, x0, pdraw, tol, guard=None, 
     return res, Y, settle
 
 
-def _reaching_capture(spec: AuditDesign) -> dict | None:
+def reaching_capture(spec: AuditDesign) -> dict | None:
     """Return what a controller's bounds read at the reaching time: e1, e2 and s."""
     if spec.kind is not AuditKind.CONTROLLER:
         return None
@@ -576,9 +602,9 @@ def _reaching_capture(spec: AuditDesign) -> dict | None:
     return {sig["s"]: [sig["e1"], sig["e2"], sig["s"]]}
 
 
-def _reaching_values(spec: AuditDesign, res) -> dict | None:
+def reaching_values(spec: AuditDesign, res) -> dict | None:
     """Return ``{'e1', 'e2', 's'}`` at the reaching time, per run, from the metrics."""
-    at = _reaching_capture(spec)
+    at = reaching_capture(spec)
     if at is None:
         return None
     ((s, names),) = at.items()
