@@ -5,17 +5,23 @@ import math
 
 import pytest
 
+import rovctl
 import rovctl.studies.comparison as C
+from rovctl import performance
+from rovctl.blocks import thesis_loop
 from rovctl.cli import main
-from rovctl.studies import table_5_1
 
 
-def test_continuous_ntsmc1_is_table_5_1_and_no_mismatch_is_the_matched_run(quiet):
-    res = C.compare_designs(("ntsmc1",), mismatch=0.0, progress=False)
+def test_continuous_ntsmc1_is_the_thesis_loop_and_no_mismatch_is_the_matched_run(quiet):
+    # The continuous condition is the thesis's NTSMC1 loop (eqs. 3.3, 3.6-3.7, 5.1-5.2),
+    # whose 20 s run tests/test_loops.py holds to Table 5.1 at 1e-4; here over 4 s, against
+    # that loop simulated directly.
+    res = C.compare_designs(("ntsmc1",), t_final=4.0, mismatch=0.0, progress=False)
     row = res["ntsmc1"]
-    for crit, printed in table_5_1()["NTSMC1"].items():
-        assert row["continuous"][crit] == pytest.approx(printed, rel=1e-4)
-    # with a zero model error the "mismatch" runs are the matched run itself
+    direct = performance(rovctl.simulate(thesis_loop("ntsmc1"), 4.0, dt=1e-3))
+    for crit, value in direct.items():
+        assert row["continuous"][crit] == pytest.approx(value, rel=1e-12), crit
+    # with a zero model error the "mismatch" run is the matched run itself
     m = dict(row["mismatch"])
     assert m.pop("sign") == 1.0
     assert m == row["continuous"]

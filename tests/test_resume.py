@@ -192,7 +192,7 @@ def test_a_complete_journal_is_read_back_without_running(tmp_path, quiet, monkey
 
     for module, name in [
         (sweeps, "_run_chunk"),
-        (compare, "_simulate_chunk"),
+        (compare, "simulate_chunk"),
         (evaluator, "_run_part"),
         (evaluator, "_initial_part"),
     ]:
