@@ -24,13 +24,18 @@ engines' IAE_e1 must agree to 1e-9.
 with ``'numpy'`` and ``'auto'`` side by side, wall clock end to end (compilation
 included): ``rovctl reproduce``'s parts (``--reproduce table-5.1,observer,...``; default
 table-5.1, the thesis's four 20 s runs), an audit of ``--audit-runs`` runs of NTSMC1 (20 s
-each; it falls back to NumPy: the compiled engine keeps no values at a settling sample
-yet, which the audit reads), and a tuning of ``--tune-generations`` generations x
+each; compiled now that the engine keeps the values at a settling sample and the rates
+the audit reads), and a tuning of ``--tune-generations`` generations x
 population 15 x ``--tune-scenarios`` scenarios on the thesis case (20 s horizon),
 serially. Targets of issue 20 beside them: reproduce (all) <= 20 s, a 10,000-run audit
 <= 60 s, the full tuning serially <= 4 min.
 
-Run: ``python benchmarks/bench_compiled.py [--runs 1000] [--repeat 2] [--devices N]``;
+On a GPU: install JAX's GPU build (``pip install -U "jax[cuda12]"``) and run with
+``--gpu``: the script then refuses to run unless JAX sees a GPU, and every compiled
+figure is the GPU's (a batch goes in one chunk per GPU).
+
+Run: ``python benchmarks/bench_compiled.py [--runs 1000] [--repeat 2] [--devices N]
+[--gpu]``;
 ``python benchmarks/bench_compiled.py --studies [--reproduce all] [--audit-runs 200]
 [--tune-generations 1]`` (0 runs or generations: skip that job).
 """
@@ -47,6 +52,7 @@ def _args():
     ap.add_argument("--runs", type=int, default=1000, help="size of the large batch")
     ap.add_argument("--devices", type=int, default=0, help="CPU devices to ask JAX for")
     ap.add_argument("--repeat", type=int, default=2)
+    ap.add_argument("--gpu", action="store_true", help="require a GPU (JAX's GPU build)")
     ap.add_argument("--studies", action="store_true", help="(e): reproduce, audit, tune")
     ap.add_argument("--reproduce", default="table-5.1", help="parts, comma-separated, or all")
     ap.add_argument("--audit-runs", type=int, default=200)
@@ -105,6 +111,8 @@ def main():
     warnings.simplefilter("ignore", rovctl.TheoremConditionWarning)
     loop = thesis_loop("ntsmc1")
     r = ARGS.repeat
+    if ARGS.gpu and jax.devices()[0].platform != "gpu":
+        raise SystemExit(f"--gpu: JAX sees no GPU ({jax.devices()}); install jax[cuda12]")
     print(f"NTSMC1 thesis loop, {T_FINAL:g} s at dt = {DT:g}, ode4; jax {jax.__version__},")
     print(f"devices {jax.devices()}, load average {os.getloadavg()}")
 

@@ -38,10 +38,10 @@ def pytest_collection_modifyitems(config, items):
     items.sort(key=lambda it: 0 if it.nodeid.split("::", 1)[0] in LONG_FIRST else 1)
 
 
-SPLIT_FILES = ("tests/test_examples.py", "tests/test_compiled.py")
-"""Files whose tests share no module fixtures: spread over both workers (the gallery)."""
+SPLIT_FILES = ("tests/test_compiled.py",)
+"""Files whose tests share no module fixtures: spread over both workers."""
 
-LONG_FIRST = ("tests/test_examples.py", "tests/test_compiled.py", "tests/test_comparison.py")
+LONG_FIRST = ("tests/test_compiled.py", "tests/test_cli.py", "tests/test_loops.py")
 """Files with tests of 20 s and more, scheduled first."""
 
 

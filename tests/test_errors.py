@@ -131,12 +131,15 @@ def test_a_horizon_whose_series_cannot_fit_is_refused_before_allocation(loop):
 def test_metrics_only_memory_does_not_grow_with_the_horizon():
     # A lone sig-half block at dt = 1e-4: grids of 5,001 and 20,001 points differ by
     # 120 kB; the metrics-only batch must not build them (nor any other array of the
-    # horizon's size).
+    # horizon's size). Forward Euler: the memory does not depend on the method, and one
+    # stage per step keeps the 25,000 steps cheap.
     blk = sig_half_system()
 
     def peak(t_final):
         tracemalloc.start()
-        rovctl.simulate_batch(blk, t_final, dt=1e-4, n_runs=2, errors=["x"], metrics_only=True)
+        rovctl.simulate_batch(
+            blk, t_final, dt=1e-4, solver="ode1", n_runs=2, errors=["x"], metrics_only=True
+        )
         size = tracemalloc.get_traced_memory()[1]
         tracemalloc.stop()
         return size

@@ -1,17 +1,31 @@
-"""Every script in examples/ runs headless and exits cleanly."""
+"""The scripts in examples/ are gallery scripts; they are executed by the docs build.
 
-import os
-import subprocess
-import sys
+Every ``examples/plot_*.py`` is executed, headless, by the docs build (sphinx-gallery,
+``docs/conf.py``: ``abort_on_example_error=True``, so an example that raises fails the
+build), which CI runs after this suite (``.ci/run``), with rovctl's default backend as a
+user runs them. Running them here as well ran each one twice in CI (about 110 s of CPU
+time, half the suite's budget on two cores); here they are checked for what the docs
+build does not check: that each is picked up by the gallery, has a title, and compiles.
+One example runs alone with ``MPLBACKEND=Agg python examples/plot_<name>.py``.
+"""
+
+import ast
+import re
 from pathlib import Path
 
 import pytest
 
-EXAMPLES = sorted((Path(__file__).resolve().parent.parent / "examples").glob("*.py"))
+ROOT = Path(__file__).resolve().parent.parent
+EXAMPLES = sorted((ROOT / "examples").glob("*.py"))
 
-# Seconds per script; the slowest (plot_table_5_1.py, four 20 s runs at a 1 ms step)
-# takes about 15 s.
-TIMEOUT = 120
+
+def _gallery_pattern() -> str:
+    """Return the gallery's ``filename_pattern`` as written in docs/conf.py."""
+    conf = (ROOT / "docs" / "conf.py").read_text()
+    m = re.search(r'"filename_pattern":\s*r"([^"]+)"', conf)
+    assert m, "docs/conf.py has no sphinx-gallery filename_pattern"
+    assert re.search(r'"abort_on_example_error":\s*True', conf), "examples must fail the build"
+    return m.group(1)
 
 
 def test_examples_found():
@@ -19,18 +33,14 @@ def test_examples_found():
 
 
 @pytest.mark.parametrize("script", EXAMPLES, ids=lambda p: p.name)
-def test_example_runs(script, tmp_path):
-    env = dict(os.environ, MPLBACKEND="Agg")
-    proc = subprocess.run(
-        [sys.executable, str(script)],
-        cwd=tmp_path,
-        env=env,
-        capture_output=True,
-        text=True,
-        timeout=TIMEOUT,
-        check=False,
-    )
-    assert proc.returncode == 0, (
-        f"{script.name} exited with {proc.returncode}\n"
-        f"--- stdout ---\n{proc.stdout[-2000:]}\n--- stderr ---\n{proc.stderr[-4000:]}"
-    )
+def test_example_is_an_executed_gallery_script(script):
+    # executed by the docs build: its path matches the gallery's pattern
+    assert re.search(_gallery_pattern(), "/" + script.name), script.name
+    source = script.read_text()
+    tree = ast.parse(source, filename=str(script))  # compiles
+    compile(tree, str(script), "exec")
+    doc = ast.get_docstring(tree)
+    assert doc, f"{script.name}: the gallery needs a docstring with a title"
+    title, underline = doc.splitlines()[:2]
+    assert title.strip() and set(underline.strip()) == {"="}, f"{script.name}: no title"
+    assert len(underline.strip()) >= len(title.strip()), f"{script.name}: short underline"

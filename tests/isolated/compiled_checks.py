@@ -470,3 +470,22 @@ def test_vehicle_loop_compiles_and_equals_numpy():
     want = rovctl.simulate_batch(loop, 0.2, **opts)
     got = rovctl.simulate_batch(loop, 0.2, backend="jax", **opts)
     _assert_same(got, want)
+
+
+def _gpus() -> list:
+    try:
+        return jax.devices("gpu")
+    except RuntimeError:  # JAX's CPU build, or no GPU
+        return []
+
+
+@pytest.mark.skipif(not _gpus(), reason="needs a GPU and JAX's GPU build (jax[cuda12])")
+def test_a_batch_on_the_gpu_equals_numpy(quiet):
+    # the same program on the GPU: a batch goes one chunk per GPU, equal to NumPy to 1e-9
+    assert compiled._devices(jax)[0].platform == "gpu"
+    loop = rovctl.blocks.thesis_loop("ntsmc1")
+    x0 = {"plant_theta": np.linspace(4.0, 6.0, 32)}
+    got = rovctl.simulate_batch(loop, 1.0, x0=x0, backend="jax", metrics_only=True)
+    want = rovctl.simulate_batch(loop, 1.0, x0=x0, backend="numpy", metrics_only=True)
+    for name in ("IAE_e1", "ISV"):
+        np.testing.assert_allclose(got.metrics[name], want.metrics[name], rtol=1e-9)
