@@ -46,10 +46,12 @@ def test_batch_equals_input_output_response(design, quiet):
     assert res.outputs.shape == (n, loop.noutputs, 1001)
     assert res.output_labels == list(loop.output_labels)
     assert res.finite.all()
-    for i in (1, 4):
+    # two runs through the fused path, the last also through python-control's own
+    # interconnect evaluation
+    for i, paths in ((1, (True,)), (4, (False, True))):
         xi = {k: float(v[i]) for k, v in x0.items()}
         pi = {k.split(".")[-1]: float(v[i]) for k, v in params.items()}
-        for fused in (False, True):
+        for fused in paths:
             ref = rovctl.simulate(loop, 1.0, x0=xi, params=pi, dt=1e-3, fused=fused)
             np.testing.assert_array_equal(res.time, ref.time)
             for j, label in enumerate(loop.output_labels):

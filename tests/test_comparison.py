@@ -33,7 +33,7 @@ def test_continuous_ntsmc1_is_the_thesis_loop_and_no_mismatch_is_the_matched_run
 
 
 def test_mismatch_changes_a_model_based_design(quiet):
-    res = C.compare_designs(("lqr",), t_final=5.0, progress=False)
+    res = C.compare_designs(("lqr",), t_final=3.5, progress=False)  # settles at 2.7 s
     assert res["lqr"]["mismatch"]["IAE_e1"] > res["lqr"]["continuous"]["IAE_e1"]
     assert math.isfinite(res["lqr"]["continuous"]["settle_e1"])
 

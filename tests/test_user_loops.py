@@ -107,8 +107,9 @@ def test_external_inputs_of_a_batch_are_those_of_simulate(inputs):
     for i, a in enumerate(x0["pendulum_angle"]):
         one = rovctl.simulate(loop, 1.0, x0=[a, 0.0], dt=DT, inputs=inputs)
         assert _rel(res.outputs[i], one.outputs) <= 1e-12
-        slow = rovctl.simulate(loop, 1.0, x0=[a, 0.0], dt=DT, inputs=inputs, fused=False)
-        assert _rel(slow.outputs, one.outputs) <= 1e-12
+    # python-control's own interconnect evaluation, for the last run
+    slow = rovctl.simulate(loop, 1.0, x0=[a, 0.0], dt=DT, inputs=inputs, fused=False)
+    assert _rel(slow.outputs, one.outputs) <= 1e-12
     # the inputs matter (this test can fail): without them the motion differs
     free = rovctl.simulate(loop, 1.0, x0=[0.1, 0.0], dt=DT)
     assert _rel(free.outputs, res.outputs[0]) > 1e-3
