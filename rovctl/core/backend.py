@@ -101,7 +101,7 @@ class SampledSequence:
         return float(self.value(int(self.index(float(t), SCALAR))))
 
     def table(self, t_last: float) -> np.ndarray:
-        """Return the values at samples ``0 .. index(t_last)``, shape (k + 1,)."""
+        """Return the values at samples 0 to ``index(t_last)``, shape (k + 1,)."""
         k = int(self.index(float(t_last), SCALAR))
         return np.array([float(self.value(j)) for j in range(k + 1)], dtype=float)
 

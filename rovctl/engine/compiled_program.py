@@ -1,6 +1,6 @@
 r"""The compiled engine's program: a loop's plan traced into one jitted XLA function.
 
-:func:`build_program` is what :func:`rovctl.engine.compiled.run_compiled` compiles: one
+``build_program`` is what :func:`rovctl.engine.compiled.run_compiled` compiles: one
 :func:`jax.lax.fori_loop` over the grid, the blocks' own kernels evaluated in the plan's
 order, the Runge-Kutta step of :mod:`rovctl.engine.solvers`, the metrics accumulated with
 the rules of :mod:`rovctl.core.measures`. :mod:`rovctl.engine.compiled` chooses the engine,

@@ -7,7 +7,7 @@ own rules before the run:
 * **Sampled loops** (:func:`rovctl.sampled_loop`). A :class:`~rovctl.engine.discrete.Discretized`
   subsystem is its continuous system's plan (every part a rovctl
   :class:`~rovctl.blocks.block.Block`), its parameters resolved by
-  :meth:`rovctl.engine.sampled.Sampling.resolve` as the NumPy engine resolves them
+  ``Sampling.resolve`` as the NumPy engine resolves them
   (:func:`flatten`), its update the Runge-Kutta substeps of
   :meth:`~rovctl.engine.sampled.Sampling.advance` with the inputs held
   (:func:`discretized_kernels`, the same stage times ``t + i h`` and tableau).
@@ -175,7 +175,7 @@ def flatten(plan: LoopPlan, blk_params: list[dict], per_run) -> Flat:
     """Return the parameters of every block the program evaluates, the inner ones included.
 
     A discretized subsystem's parameters are resolved into its continuous plan's blocks by
-    :meth:`rovctl.engine.sampled.Sampling.resolve`, the NumPy engine's own rule (not
+    ``Sampling.resolve``, the NumPy engine's own rule (not
     validated again: the loop's resolution has run the validators).
 
     Parameters
@@ -276,7 +276,7 @@ def sequences_of(plan: LoopPlan, flat: Flat) -> list:
 
 
 def sequence_tables(seqs, t_last: float) -> tuple:
-    """Return each sequence's values at samples ``0 .. index(t_last)`` (the host's own)."""
+    """Return each sequence's values at samples 0 to ``index(t_last)`` (the host's own)."""
     return tuple(seq.table(t_last) for seq in seqs)
 
 

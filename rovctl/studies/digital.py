@@ -26,7 +26,7 @@ sample time one batch holds ``ideal``, ``saturation`` and ``noise`` (the same lo
 per-run saturation limits and noise levels; a limit of :data:`NO_LIMIT` and a noise of 0
 reproduce the ideal loop exactly) and one the two delayed variants (the PID: one batch
 per delay and limit). On the compiled engine (``backend='jax'``) each batch is a program of
-its own, and :data:`COMPILED_WORKERS` batches are compiled and run at once, from threads.
+its own, and ``COMPILED_WORKERS`` batches are compiled and run at once, from threads.
 
 The result, also the JSON of ``rovctl reproduce digital --format json`` (non-finite
 numbers as null, no time series)::

@@ -4,7 +4,7 @@ r"""The vehicle audit: the designs' bounds per DOF on the 6-DOF BlueROV2, over m
 to return from, a current, a model error of the controller's computed torque), simulates
 them with the batch engine (:func:`rovctl.simulate_batch`), and for every run and DOF
 evaluates the design's bounds with that run's measured quantities
-(:func:`rovctl.analysis.vehicle.dof_bounds`, the rule of
+(``rovctl.analysis.vehicle.dof_bounds``, the rule of
 :func:`rovctl.analysis.vehicle_bounds`): the lumped disturbance :math:`d_i = \ddot\eta_i -
 a_i` that the model error and the current make (its sup and the sup of its rate), the
 reaching time of :math:`s_i`, the errors there, and the settling time of :math:`e_{1,i}`.

@@ -98,7 +98,7 @@ def inverse3(a: Sequence[Sequence]) -> list[list]:
 
 
 def mass_inverse_entries(rows: Sequence[Sequence]) -> list[list]:
-    r"""Return the rows of :math:`M^{-1}` for the vehicle's :math:`M` (:func:`mass_entries`).
+    r"""Return the rows of :math:`M^{-1}` for the vehicle's :math:`M` (``mass_entries``).
 
     :math:`M = [[A, M_{12}], [M_{21}, M_{22}]]` with :math:`A = mI_3 + \mathrm{diag}(M_{a,u},
     M_{a,v}, M_{a,w})` diagonal, inverted by blocks through the Schur complement
@@ -112,12 +112,12 @@ def mass_inverse_entries(rows: Sequence[Sequence]) -> list[list]:
     :math:`\Sigma^{-1}` by its adjugate. Arithmetic only, so it is one formula for floats,
     per-run arrays and the compiled engine's traced values; an exact zero (a CG at the
     origin) stays the float 0.0, so the products with :math:`M^{-1}` skip it
-    (:func:`matvec`).
+    (``matvec``).
 
     Parameters
     ----------
     rows : list of 6 lists of 6 signals
-        :math:`M` (:func:`mass_entries`), whose upper-left block is diagonal.
+        :math:`M` (``mass_entries``), whose upper-left block is diagonal.
 
     Returns
     -------

@@ -592,7 +592,7 @@ def relative_acceleration(
     The kinetics of Fossen 2021, Eqs. 6.111-6.116 (relative velocity, current irrotational
     and constant in NED); :math:`C = C_{RB} + C_A` (:func:`rigid_body_coriolis`,
     :func:`added_mass_coriolis`), :math:`D` (:func:`damping`), :math:`g` (:func:`restoring`),
-    :math:`M` (:func:`mass_entries`).
+    :math:`M` (``mass_entries``).
 
     Parameters
     ----------
@@ -636,7 +636,7 @@ def _matrix_of(product, params: Mapping, nu: Sequence[float]) -> np.ndarray:
 
 
 def mass_matrix(params: Mapping) -> np.ndarray:
-    r"""Return :math:`M = M_{RB} + M_A` (:func:`mass_entries`) as an array.
+    r"""Return :math:`M = M_{RB} + M_A` (``mass_entries``) as an array.
 
     Parameters
     ----------

@@ -301,7 +301,7 @@ def vehicle_loop(
         Where a derivative-surface design (NTSMC2, ANTSMC2) reads :math:`\ddot\eta`:
         default ``'levant'`` with an observer (output feedback: no sensor but the pose),
         ``'plant'`` without one. Ignored for the other designs.
-    levant_L : float, default :data:`VEHICLE_LEVANT_L`
+    levant_L : float, default ``VEHICLE_LEVANT_L``
         The differentiators' Lipschitz constant, a bound of :math:`|\dddot\eta_i|`
         (m/s^3, rad/s^3); > 0.
     allocation : ThrusterAllocation, optional
