@@ -47,9 +47,10 @@ STUDIES = ("baselines", "digital", "bluerov2")
 """Studies beyond the thesis ``rovctl reproduce`` runs by name only (not in 'all')."""
 
 REPRODUCE_HELP = """\
-what each choice runs (wall time on a two-core machine, python-control's path for the
-thesis's runs; baselines and digital measured with other work running):
-  all              table-5.1, observer and output-feedback (about 95 s)
+what each choice runs (wall time on a two-core machine on the NumPy engine and
+python-control's path, --backend numpy; baselines, digital and bluerov2 measured with
+other work running; 'all' also with the default backend, compiled with the jax extra):
+  all              table-5.1, observer and output-feedback (101 s; compiled 28 s)
   table-5.1        Table 5.1: the four designs' criteria beside the printed ones, the
                    chattering index and the theorems' bounds beside measured settling (22 s)
   observer         the observer case of section 5.3, Figures 5.9-5.10 (20 s)
