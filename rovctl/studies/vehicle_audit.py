@@ -40,6 +40,7 @@ from ..blocks.vehicles import (
     vehicle_loop,
 )
 from ..core import validation as V
+from ..core.config import resolve_backend
 from ..core.journal import array_digest, identity, open_journal, package_versions
 from ..core.progress import progress_bar
 from ..core.records import Exportable, jsonable
@@ -248,6 +249,7 @@ def vehicle_audit(
     out: str | os.PathLike | None = None,
     resume: bool = False,
     max_seconds: float | None = None,
+    backend: str | None = "numpy",
 ) -> VehicleAuditResult:
     r"""Audit a design's per-DOF bounds on the BlueROV2 Heavy over N station-keeping runs.
 
@@ -298,6 +300,11 @@ def vehicle_audit(
     max_seconds : float, optional
         Limit of the estimated wall time, s (:func:`rovctl.engine.cost.check_max_seconds`;
         default one hour).
+    backend : {'numpy', 'jax', 'auto'} or None, default 'numpy'
+        The engine of the runs (:func:`rovctl.simulate_batch`'s `backend`; None: the
+        configured default). NumPy by default: the vehicle loop compiles, but its program
+        takes long to compile, and 1000 FTSMC runs (30 s, 5 ms) measured 51.4 s wall on
+        the NumPy engine against 71.7 s compiled, compilation included (the same table).
 
     Returns
     -------
@@ -347,8 +354,10 @@ def vehicle_audit(
     pdraw = {where[k][1]: v for k, v in drawn.items() if where[k][0] == "param"}
     plan.resolve_params(pdraw or None, batch=True, where="ranges")  # every draw, once
     lost = () if allocation is None else tuple(allocation.lost_dofs)
+    backend = resolve_backend(backend)
     fingerprint = {
         "design": key,
+        "backend": backend,
         "gains": identity(dict(ctrl.params)),
         "allocation": None
         if allocation is None
@@ -371,7 +380,7 @@ def vehicle_audit(
         "decimate": decimate,
         "versions": package_versions(),
     }
-    setup = (loop, d, ctrl.params, allocation, lost, tf, step, decimate, tol)
+    setup = (loop, d, ctrl.params, allocation, lost, tf, step, decimate, tol, backend)
     with open_journal(out, resume=resume, kind="vehicle_audit", fingerprint=fingerprint) as jl:
         done = {r["chunk"]: r for r in jl.records}
         bar = progress_bar(progress, n, "vehicle audit", "run")
@@ -425,7 +434,7 @@ def vehicle_audit(
 
 def _chunk(setup, sl: slice, x0: dict, pdraw: dict, drawn: dict, guard) -> dict:
     """Simulate and analyse the runs `sl`; return the journal record ``{'runs': [...]}``."""
-    loop, d, params, allocation, lost, tf, step, decimate, tol = setup
+    loop, d, params, allocation, lost, tf, step, decimate, tol, backend = setup
     surface = "s" in d.outputs
     settling = {f"e1_{c}": tol for c in COORDINATES}
     if surface:
@@ -446,6 +455,7 @@ def _chunk(setup, sl: slice, x0: dict, pdraw: dict, drawn: dict, guard) -> dict:
         validate=False,
         where="vehicle_audit",
         guard=guard,
+        backend=backend,
     )
     t = res.time
     sig = {name: res.signal(name) for name in loop.output_labels}
