@@ -5,6 +5,7 @@ checks the unpinned default, 'auto', and that it compiles. Nothing here imports 
 cases without it make ``jax_available`` say no.
 """
 
+import os
 import sys
 import warnings
 
@@ -129,3 +130,18 @@ def test_a_compiled_sweep_builds_its_loop_once_per_worker(quiet):
     assert sweeps._build_loop("ntsmc1") is not sweeps._build_loop("ntsmc1")
     loop = rovctl.blocks.sig_half_system()
     assert sweeps._kept_loop(loop) is loop
+
+
+def test_the_command_lines_compilation_cache_environment():
+    from rovctl.core.backend import compile_cache_environment
+
+    env = compile_cache_environment({"XDG_CACHE_HOME": "/x/cache"})
+    assert env == {
+        "JAX_COMPILATION_CACHE_DIR": os.path.join("/x/cache", "rovctl", "jax"),
+        "JAX_PERSISTENT_CACHE_MIN_COMPILE_TIME_SECS": "0",
+    }
+    # the user's own JAX setting wins; 'off' turns the cache off
+    assert compile_cache_environment({"JAX_COMPILATION_CACHE_DIR": "/mine"}) == {}
+    assert compile_cache_environment({"ROVCTL_COMPILE_CACHE": "OFF"}) == {}
+    got = compile_cache_environment({"ROVCTL_COMPILE_CACHE": "/d", "XDG_CACHE_HOME": "/x"})
+    assert got["JAX_COMPILATION_CACHE_DIR"] == "/d"

@@ -22,7 +22,7 @@ from collections.abc import Sequence
 from ..blocks.cases import THESIS_X0, design_loop
 from ..blocks.controllers.catalog import DESIGN_NAMES, design_key
 from ..core import validation as V
-from ..core.backend import JAX_EXTRA, jax_available
+from ..core.backend import JAX_EXTRA, compile_cache_environment, jax_available
 from ..core.config import BACKEND_ENV, BACKENDS, resolve_backend
 from ..core.journal import JournalError
 from ..core.records import jsonable
@@ -50,7 +50,8 @@ REPRODUCE_HELP = """\
 what each choice runs (wall time on a two-core machine on the NumPy engine and
 python-control's path, --backend numpy; baselines, digital and bluerov2 measured with
 other work running; 'all' also with the default backend, compiled with the jax extra):
-  all              table-5.1, observer and output-feedback (101 s; compiled 28 s)
+  all              table-5.1, observer and output-feedback (101 s; compiled 21-29 s,
+                   11 s with the compiled programs cached, see ROVCTL_COMPILE_CACHE)
   table-5.1        Table 5.1: the four designs' criteria beside the printed ones, the
                    chattering index and the theorems' bounds beside measured settling (22 s)
   observer         the observer case of section 5.3, Figures 5.9-5.10 (20 s)
@@ -633,6 +634,14 @@ def _add_backend(sub, commands: Sequence[str]) -> None:
         )
 
 
+def _compile_cache(args) -> None:
+    """Give a compiled run JAX's persistent compilation cache (before JAX is imported)."""
+    backend = resolve_backend(getattr(args, "backend", None))
+    if "jax" in sys.modules or backend == "numpy" or not jax_available():
+        return
+    os.environ.update(compile_cache_environment(os.environ))
+
+
 def _check_backend(args) -> None:
     """Refuse ``--backend jax`` (or ROVCTL_BACKEND=jax) without JAX: one line, exit 2."""
     if not hasattr(args, "backend"):
@@ -696,6 +705,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         args = parser.parse_args(_join_negative_values(argv))
         _check_backend(args)
+        _compile_cache(args)
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always")
             code = args.func(args)

@@ -26,6 +26,8 @@ from __future__ import annotations
 
 import importlib.util
 import math
+import os
+from collections.abc import Mapping
 from types import SimpleNamespace
 
 import numpy as np
@@ -119,6 +121,54 @@ def _of_module(name: str, module, **extra) -> SimpleNamespace:
 
 ARRAY = _of_module("array", np, number=float, time=SCALAR)
 """Backend for a batch of runs: NumPy arrays, one entry per run."""
+
+
+COMPILE_CACHE_ENV = "ROVCTL_COMPILE_CACHE"
+"""Environment variable of the command line's compilation cache: a directory, or ``off``."""
+
+
+def compile_cache_environment(environ: Mapping[str, str]) -> dict[str, str]:
+    """Return the JAX variables that give the command line a persistent compilation cache.
+
+    ``rovctl`` (the command line, a process of its own) keeps the compiled programs in
+    JAX's persistent compilation cache, so that a second ``rovctl reproduce`` skips their
+    compilation: the directory ``$ROVCTL_COMPILE_CACHE``, by default
+    ``$XDG_CACHE_HOME/rovctl/jax`` (``~/.cache/rovctl/jax``); ``ROVCTL_COMPILE_CACHE=off``
+    turns it off. A ``JAX_COMPILATION_CACHE_DIR`` already set is the user's own choice
+    and is left as it is. The library never sets it: JAX's configuration belongs to the
+    program that imports rovctl.
+
+    Parameters
+    ----------
+    environ : mapping of str to str
+        The process's environment (``os.environ``).
+
+    Returns
+    -------
+    dict of str to str
+        The variables to set before JAX is imported (empty: none), for
+        ``JAX_COMPILATION_CACHE_DIR`` and ``JAX_PERSISTENT_CACHE_MIN_COMPILE_TIME_SECS``
+        (0: every program is kept; rovctl's compile in about a second each).
+
+    Examples
+    --------
+    >>> compile_cache_environment({"ROVCTL_COMPILE_CACHE": "off"})
+    {}
+    >>> compile_cache_environment({"ROVCTL_COMPILE_CACHE": "/tmp/c"})["JAX_COMPILATION_CACHE_DIR"]
+    '/tmp/c'
+    """
+    if "JAX_COMPILATION_CACHE_DIR" in environ:
+        return {}
+    where = environ.get(COMPILE_CACHE_ENV, "")
+    if where.strip().lower() == "off":
+        return {}
+    if not where:
+        home = environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
+        where = os.path.join(home, "rovctl", "jax")
+    return {
+        "JAX_COMPILATION_CACHE_DIR": where,
+        "JAX_PERSISTENT_CACHE_MIN_COMPILE_TIME_SECS": "0",
+    }
 
 
 def load_jax() -> tuple:
