@@ -68,22 +68,12 @@ if ARGS.devices > 0 and "jax" not in sys.modules:
 
 import jax  # noqa: E402  (after XLA_FLAGS)
 import numpy as np  # noqa: E402
+from _timing import timed  # noqa: E402  (benchmarks/, the script's own folder)
 
 import rovctl  # noqa: E402
 from rovctl.blocks import thesis_loop  # noqa: E402
 
 T_FINAL, DT = 20.0, 1e-3
-
-
-def timed(fn, repeat):
-    """Return (best wall s, best CPU s, last result) of `repeat` calls."""
-    wall, cpu, out = float("inf"), float("inf"), None
-    for _ in range(repeat):
-        t0, c0 = time.perf_counter(), time.process_time()
-        out = fn()
-        wall = min(wall, time.perf_counter() - t0)
-        cpu = min(cpu, time.process_time() - c0)
-    return wall, cpu, out
 
 
 def batch(loop, n, backend, metrics_only):

@@ -17,8 +17,9 @@ Run: ``python benchmarks/bench_digital.py [--designs ntsmc1,pid] [--t-final 20]
 import argparse
 import math
 import os
-import time
 import warnings
+
+from _timing import timed  # benchmarks/, the script's own folder
 
 from rovctl.studies import digital
 from rovctl.studies.comparison import COMPARED_DESIGNS
@@ -38,13 +39,6 @@ def _args():
         help="also time the compiled study with one batch at a time (COMPILED_WORKERS = 1)",
     )
     return ap.parse_args()
-
-
-def timed(fn):
-    """Return (wall s, CPU s, result) of one call."""
-    t0, c0 = time.perf_counter(), time.process_time()
-    out = fn()
-    return time.perf_counter() - t0, time.process_time() - c0, out
 
 
 def differences(a: dict, b: dict) -> tuple[float, list]:

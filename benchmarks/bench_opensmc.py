@@ -30,22 +30,12 @@ import time
 import warnings
 
 import numpy as np
+from _timing import timed  # benchmarks/, the script's own folder
 
 import rovctl
 from rovctl.blocks import thesis_loop
 
 T_FINAL, DT = 20.0, 1e-3
-
-
-def timed(fn, repeat):
-    """Return (best wall s, best CPU s, last result) of `repeat` calls."""
-    wall, cpu, out = float("inf"), float("inf"), None
-    for _ in range(repeat):
-        t0, c0 = time.perf_counter(), time.process_time()
-        out = fn()
-        wall = min(wall, time.perf_counter() - t0)
-        cpu = min(cpu, time.process_time() - c0)
-    return wall, cpu, out
 
 
 def opensmc_run():

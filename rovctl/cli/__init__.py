@@ -140,6 +140,18 @@ def _parse_floats(text: str, name: str) -> list[float]:
         raise ValueError(f"{name} must be comma-separated numbers, got {text!r}") from None
 
 
+def _write_figures(plot: str, data, directory: str) -> str:
+    """Draw `data` with :mod:`rovctl.studies.plotting`'s `plot`, save into `directory`.
+
+    Returns the lines ``wrote PATH`` (matplotlib is imported only when figures are asked
+    for).
+    """
+    from ..studies import plotting
+
+    paths = plotting.save_figures(getattr(plotting, plot)(data), directory)
+    return "\n".join(f"wrote {p}" for p in paths)
+
+
 def _cmd_reproduce(args) -> int:
 
     _plots_dir(args.plots)
@@ -158,19 +170,13 @@ def _cmd_reproduce(args) -> int:
             payload[name] = jsonable({k: v for k, v in results.items() if k != "series"})
             texts.append(digital.format_digital(results))
             if args.plots:
-                from ..studies.plotting import plot_digital, save_figures
-
-                paths = save_figures(plot_digital(results), args.plots)
-                texts.append("\n".join(f"wrote {p}" for p in paths))
+                texts.append(_write_figures("plot_digital", results, args.plots))
         if name == "bluerov2":
             results = bluerov2.reproduce_bluerov2(progress=progress, backend=args.backend)
             payload[name] = jsonable({k: v for k, v in results.items() if k != "series"})
             texts.append(bluerov2.format_bluerov2(results))
             if args.plots:
-                from ..studies.plotting import plot_bluerov2, save_figures
-
-                paths = save_figures(plot_bluerov2(results), args.plots)
-                texts.append("\n".join(f"wrote {p}" for p in paths))
+                texts.append(_write_figures("plot_bluerov2", results, args.plots))
         if name == "observer":
             results = observer.reproduce_observer(progress=progress, backend=args.backend)
             payload[name] = {
@@ -178,11 +184,13 @@ def _cmd_reproduce(args) -> int:
             }
             texts.append(format_observer(results))
             if args.plots:
-                from ..studies.plotting import plot_figures_5_9_5_10, save_figures
-
-                figs = plot_figures_5_9_5_10({o: r["response"] for o, r in results.items()})
-                paths = save_figures(figs, args.plots)
-                texts.append("\n".join(f"wrote {p}" for p in paths))
+                texts.append(
+                    _write_figures(
+                        "plot_figures_5_9_5_10",
+                        {o: r["response"] for o, r in results.items()},
+                        args.plots,
+                    )
+                )
         if name == "output-feedback":
             results = observer.reproduce_output_feedback(
                 state_feedback=table, progress=progress, backend=args.backend
@@ -203,11 +211,13 @@ def _cmd_reproduce(args) -> int:
             if len(which) > 1:
                 payload["bounds-vs-measured"] = reps
             if args.plots:
-                from ..studies.plotting import plot_figures_5_1_to_5_5, save_figures
-
-                figs = plot_figures_5_1_to_5_5({d: r["response"] for d, r in results.items()})
-                paths = save_figures(figs, args.plots)
-                texts.append("\n".join(f"wrote {p}" for p in paths))
+                texts.append(
+                    _write_figures(
+                        "plot_figures_5_1_to_5_5",
+                        {d: r["response"] for d, r in results.items()},
+                        args.plots,
+                    )
+                )
     if args.format == "json":
         out = payload[which[0]] if len(which) == 1 else payload
         print(json.dumps(out, indent=2))
@@ -339,11 +349,9 @@ def _cmd_audit(args) -> int:
     )
     texts = [json.dumps(res.as_dict()) if args.format == "json" else res.format_text()]
     if args.plots:
-        from ..studies.plotting import plot_audit, save_figures
-
-        paths = save_figures(plot_audit(res), args.plots)
+        wrote = _write_figures("plot_audit", res, args.plots)
         if args.format != "json":
-            texts.append("\n".join(f"wrote {p}" for p in paths))
+            texts.append(wrote)
     print("\n\n".join(texts))
     return 0
 
@@ -394,11 +402,9 @@ def _cmd_tune(args) -> int:
     )
     texts = [res.to_json() if args.format == "json" else res.format_text()]
     if args.plots:
-        from ..studies.plotting import plot_tuning, save_figures
-
-        paths = save_figures(plot_tuning(res), args.plots)
+        wrote = _write_figures("plot_tuning", res, args.plots)
         if args.format != "json":
-            texts.append("\n".join(f"wrote {p}" for p in paths))
+            texts.append(wrote)
     print("\n\n".join(texts))
     return 0
 

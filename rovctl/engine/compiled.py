@@ -468,6 +468,13 @@ def run_compiled(
         When an output of a subsystem changed with inputs it does not read (the NumPy
         engine's check, made at every sample and reported after the run).
     """
+    if states and st.keep is None:
+        raise ValueError("states are kept with the time series (not with metrics_only=True)")
+    if states and plan.dt:  # refused before anything is compiled or run
+        raise CompileError(
+            f"{plan.system.name!r} is a discrete-time (sampled) loop: the compiled engine "
+            "keeps its signals, not its states"
+        )
     jax, _ = load_jax()
     n = X0.shape[1]
     grid = st.grid
@@ -526,13 +533,6 @@ def run_compiled(
     done = (time, outputs, metrics, rec.finite, rec.nonfinite_time)
     if not states:
         return done
-    if st.keep is None:
-        raise ValueError("states are kept with the time series (not with metrics_only=True)")
-    if "states" not in out:
-        raise CompileError(
-            f"{plan.system.name!r} is a discrete-time (sampled) loop: the compiled engine "
-            "keeps its signals, not its states"
-        )
     X = np.transpose(out["states"], (2, 1, 0))  # (n_time, nstates, n) -> (n, nstates, n_time)
     bad = time[None, :] >= np.where(rec.finite, np.inf, rec.nonfinite_time)[:, None]
     return (*done, np.where(bad[:, None, :], np.nan, X))
