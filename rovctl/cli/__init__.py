@@ -172,7 +172,11 @@ def _cmd_reproduce(args) -> int:
             if args.plots:
                 texts.append(_write_figures("plot_digital", results, args.plots))
         if name == "bluerov2":
-            results = bluerov2.reproduce_bluerov2(progress=progress, backend=args.backend)
+            results = bluerov2.reproduce_bluerov2(
+                progress=progress,
+                # the study's own default (NumPy) unless --backend is given
+                **({} if args.backend is None else {"backend": args.backend}),
+            )
             payload[name] = jsonable({k: v for k, v in results.items() if k != "series"})
             texts.append(bluerov2.format_bluerov2(results))
             if args.plots:

@@ -333,7 +333,7 @@ def reproduce_bluerov2(
     dt: float = DT,
     keep_series: bool = True,
     progress: bool | None = None,
-    backend: str | None = None,
+    backend: str | None = "numpy",
 ) -> dict:
     """Run every design in every scenario, healthy and with a failed thruster (module text).
 
@@ -361,10 +361,12 @@ def reproduce_bluerov2(
         ``eta``, ``eta_d``, ``f``, ``f_c``, ``tau_c``, ``tau``) for the figures.
     progress : bool, optional
         Progress bar on stderr (default: when stderr is a terminal).
-    backend : {'numpy', 'jax', 'auto'}, optional
-        The engine of the runs (:func:`rovctl.simulate_batch`'s `backend`); default None:
-        the configured default (``rovctl.config.defaults['backend']``, ``'auto'`` unless
-        set): compiled where the loop compiles, else the NumPy batch engine.
+    backend : {'numpy', 'jax', 'auto'} or None, default 'numpy'
+        The engine of the runs (:func:`rovctl.simulate_batch`'s `backend`; None: the
+        configured default). NumPy by default: the helix's and the lawnmower's references
+        are Python functions of t, which do not compile (``'auto'`` would trace every
+        loop before falling back), and the 6-DOF program takes 15-40 s to compile, more
+        than its runs cost (:func:`rovctl.studies.vehicle_audit` measures it).
 
     Returns
     -------
