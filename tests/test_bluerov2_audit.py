@@ -8,11 +8,14 @@ vertical thrusters leave every DOF but yaw uncontrollable (checked against the
 allocation matrix's rank by least squares in tests/test_bluerov2.py).
 """
 
+import json
+
 import pytest
 
 import rovctl
 from rovctl.blocks import ThrusterAllocation
 from rovctl.blocks.vehicles import VON_BENZON_2022
+from rovctl.cli import main
 from rovctl.studies import vehicle_audit
 
 FAST = {"t_final": 2.0, "dt": 1e-2, "decimate": 2}
@@ -130,3 +133,65 @@ def test_saturated_thrusters_void_every_bound_with_the_share():
             assert s["applicable_runs"] == 0, (dof, key)
             share = s["not_applicable"]["saturated share"]["max_value"]
             assert 0.0 < share <= 1.0
+
+
+# --- rovctl vehicle-audit: the command over vehicle_audit ------------------------------------
+
+TINY = ["--runs", "2", "--dt", "1e-2", "--quiet"]
+
+
+def test_cli_vehicle_audit_json_and_text(capsys):
+    # a fixed current through --param beside the default draws; no thrusters by default
+    argv = ["vehicle-audit", "FTSMC", *TINY, "--t-final", "0.5", "--param", "vehicle.Vc_N=-0.01"]
+    assert main([*argv, "--format", "json"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    s = data["summary"]
+    assert data["design"] == "ftsmc" and s["n_runs"] == 2 and len(data["runs"]) == 2
+    assert (s["t_final"], s["dt"]) == (0.5, 0.01) and s["lost_dofs"] == []
+    assert s["ranges"]["vehicle.Vc_N"] == [-0.01, -0.01] and "vehicle_x" in s["ranges"]
+    assert all(r["drawn"]["vehicle.Vc_N"] == -0.01 for r in data["runs"])
+    assert all(r["dofs"]["yaw"]["saturated"] is None for r in data["runs"])  # no thrusters
+    # three failed verticals (--failed implies --thrusters): the DOFs lost by the
+    # allocation matrix's rank (test above), in the text table's last line
+    argv = ["vehicle-audit", "ftsmc", *TINY, "--t-final", "0.2", "--failed", "t5,T6,7"]
+    assert main(argv) == 0
+    text = capsys.readouterr().out.splitlines()
+    assert text[0] == "vehicle audit of ftsmc: 2 runs"
+    rows = [line.split()[:2] for line in text[2:-1]]
+    assert len(rows) == 24 and ["yaw", "T_max"] in rows  # 6 DOFs x 4 bounds
+    assert text[-1].endswith("['surge', 'sway', 'heave', 'roll', 'pitch']")
+
+
+def test_cli_vehicle_audit_journal_and_resume(capsys, tmp_path):
+    out = str(tmp_path / "va.journal")
+    argv = ["vehicle-audit", "lqr", *TINY, "--t-final", "0.2", "--chunk-size", "1", "--out", out]
+    argv += ["--format", "json"]
+    assert main(argv) == 0
+    first = json.loads(capsys.readouterr().out)
+    assert main([*argv, "--resume"]) == 0
+    again = json.loads(capsys.readouterr().out)
+    assert first["summary"]["resumed_chunks"] == 0 and again["summary"]["resumed_chunks"] == 2
+    assert again["runs"] == first["runs"]
+    assert main(argv) == 2  # an existing journal is not overwritten
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "--resume" in err[0]
+
+
+@pytest.mark.parametrize(
+    ("extra", "needle"),
+    [
+        (["nope", "--runs", "2"], "invalid choice: 'nope'"),
+        (["ftsmc", "--runs", "0"], "n_runs must be"),
+        (["ftsmc", "--runs", "2", "--range", "vehicle_x=3:1"], "low 3"),
+        (["ftsmc", "--runs", "2", "--range", "vehicle_x"], "NAME=LOW:HIGH"),
+        (["ftsmc", "--runs", "2", "--failed", "T9"], "--failed: thrusters are named T1 ... T8"),
+        (["ftsmc", "--runs", "2", "--failed", "front"], "got 'front'"),
+        (["ftsmc", "--runs", "2", "--gain", "eta=1,2"], "gains['eta'] must be a number or 6"),
+        (["ftsmc", "--runs", "2", "--gain", "k=1"], "are not gains of ftsmc"),
+        (["ftsmc", "--runs", "2", "--gain", "eta"], "--gain must look like NAME=VALUE"),
+    ],
+)
+def test_cli_vehicle_audit_bad_input_one_line_exit_2(capsys, extra, needle):
+    assert main(["vehicle-audit", *extra]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("rovctl: error:") and needle in err[0]

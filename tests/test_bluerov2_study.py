@@ -12,7 +12,7 @@ import math
 import numpy as np
 import pytest
 
-from rovctl.blocks.vehicles import T200_REVERSE_N, vehicle_controller
+from rovctl.blocks.vehicles import T200_REVERSE_N, ThrusterAllocation, vehicle_controller
 from rovctl.cli import main
 from rovctl.core.records import jsonable
 from rovctl.engine.batch import simulate_batch
@@ -131,7 +131,7 @@ def test_hover_thrust_is_the_net_weight():
     f = res.outputs[0]
     assert np.allclose(f[4:], net / 4, rtol=1e-9) and np.allclose(f[:4], 0.0, atol=1e-9)
     zeros = np.zeros((6, f.shape[1]))
-    m = run_metrics(res.time, zeros, zeros, f, f, np.full(8, T200_REVERSE_N))
+    m = run_metrics(res.time, zeros, zeros, f, f, ThrusterAllocation())
     assert m["energy"] == pytest.approx(net * 0.3, rel=1e-9)  # E = int sum |f| dt
     assert m["saturated"] == 0.0 and m["peak"] == pytest.approx(net / 4, rel=1e-9)
 

@@ -12,7 +12,8 @@ acceleration output minus the controller's virtual acceleration), :math:`\sup|d_
 measured quantities. A bound whose hypothesis the run voids is marked not applicable,
 with the quantity: the disturbance bound (:math:`\sup|d_i| \le \eta_1`, ... as the
 records check it), or thruster saturation (the computed torque was not delivered: the
-share of samples with a force at its limit).
+share of samples with a thruster at its limit, by the one rule of
+:func:`rovctl.blocks.vehicles.saturated_share`).
 """
 
 from __future__ import annotations
@@ -25,6 +26,7 @@ import numpy as np
 
 from ..blocks.vehicles.control import COORDINATES, VehicleDesign
 from ..blocks.vehicles.fossen import DOF_NAMES
+from ..blocks.vehicles.thrusters import ThrusterAllocation, saturated_share
 from ..core import validation as V
 from ..core.records import jsonable
 from .bounds.controllers import controller_bounds
@@ -136,17 +138,25 @@ def _series(response, name: str) -> np.ndarray:
     return y[labels.index(name)]
 
 
-def _saturation(response, f_max) -> float | None:
-    if f_max is None:
+def _saturation(response, allocation, f_max) -> float | None:
+    """Return a run's saturated share (:func:`rovctl.blocks.vehicles.saturated_share`)."""
+    if allocation is None and f_max is None:
         return None
-    lim = V.positive("f_max", f_max)
+    if allocation is not None and f_max is not None:
+        raise ValueError("give allocation or f_max, not both (f_max: one box for all thrusters)")
+    if allocation is not None and not isinstance(allocation, ThrusterAllocation):
+        raise TypeError(f"allocation must be a ThrusterAllocation, got {allocation!r}")
     labels = list(response.output_labels)
     names = [y for y in labels if y.startswith("f") and y.endswith("_c") and y[1:-2].isdigit()]
     names = names or [y for y in labels if y.startswith("f") and y[1:].isdigit()]
+    given = "allocation" if f_max is None else "f_max"
     if not names:
-        raise ValueError("f_max given, but the response has no thruster outputs f1_c ... / f1 ...")
-    forces = np.abs(np.array([_series(response, y) for y in names]))
-    return float(np.mean(np.any(forces >= lim * (1.0 - 1e-9), axis=0)))
+        raise ValueError(f"{given} given, but the response has no thruster outputs f1_c ... / f1")
+    forces = np.array([_series(response, y) for y in names])
+    if allocation is not None:
+        return allocation.saturated_share(forces)
+    lim = V.positive("f_max", f_max)
+    return saturated_share(forces, -lim, lim)
 
 
 def vehicle_bounds(
@@ -156,6 +166,7 @@ def vehicle_bounds(
     *,
     tol: float = 1e-2,
     s_tol: float | None = None,
+    allocation: ThrusterAllocation | None = None,
     f_max: float | None = None,
 ) -> list[DofBounds]:
     r"""Return each DOF's bounds and measured settling for one run of a vehicle loop.
@@ -166,7 +177,9 @@ def vehicle_bounds(
     errors at the measured reaching time, and :math:`\sup|d_i|`, :math:`\sup|\dot d_i|`
     (ANTSMC1/2 with the unit weight: :math:`h = \sup|d_i|`, :math:`h^* = \max\hat h`).
     A run with a thruster at its limit voids the computed torque's hypothesis: every
-    bound is then marked not applicable, with the saturated share.
+    bound is then marked not applicable, with the saturated share (the rule of
+    :func:`rovctl.blocks.vehicles.saturated_share`, the one :func:`rovctl.studies.vehicle_audit`
+    applies: each thruster against its own box, a failed thruster never counts).
 
     Parameters
     ----------
@@ -174,7 +187,8 @@ def vehicle_bounds(
         One run of a :func:`rovctl.blocks.vehicles.vehicle_loop` (from
         :func:`rovctl.simulate`) whose outputs include the vehicle's accelerations
         ``xddot ...``, the controller's ``a_c``, ``e1_c``, ``e2_c`` (and ``s_c``,
-        ``h_hat_c`` where the design has them), and with `f_max` the thruster forces.
+        ``h_hat_c`` where the design has them), and with `allocation` or `f_max` the
+        thruster commands ``f1_c ...`` (else the forces ``f1 ...``).
     design : VehicleDesign
         The controller's ``design`` attribute.
     params : mapping
@@ -183,8 +197,17 @@ def vehicle_bounds(
         Settling band of :math:`e_1`, in the DOF's unit (m or rad); > 0.
     s_tol : float, optional
         Reaching band of :math:`s`; default `tol`.
+    allocation : ThrusterAllocation, optional
+        The allocation the run was simulated with (``vehicle_loop(...,
+        allocation=...)``): its per-thruster limits and failed thrusters decide which
+        samples are saturated (:meth:`rovctl.blocks.ThrusterAllocation.saturated_share`),
+        and the DOFs its failures leave uncontrollable (``lost_dofs``) have no applicable
+        bound, as in the audit.
     f_max : float, optional
-        Thruster force limit, N; given, the run's forces are checked against it.
+        A shortcut for one symmetric box :math:`[-f_{max}, f_{max}]` for every thruster,
+        N, > 0, through the same rule (no failed thrusters); wrong for a box that is not
+        symmetric, such as the T200's forward and reverse limits: give `allocation` then.
+        Not with `allocation`.
 
     Returns
     -------
@@ -194,7 +217,10 @@ def vehicle_bounds(
     Raises
     ------
     ValueError
-        For a response without the signals needed, or bands not > 0.
+        For a response without the signals needed, bands not > 0, ``f_max`` not > 0, or
+        both `allocation` and `f_max`.
+    TypeError
+        For an `allocation` that is not a :class:`~rovctl.blocks.ThrusterAllocation`.
 
     Examples
     --------
@@ -213,9 +239,10 @@ def vehicle_bounds(
     tol = V.positive("tol", tol)
     s_tol = tol if s_tol is None else V.positive("s_tol", s_tol)
     t = np.asarray(response.time, dtype=float)
-    saturated = _saturation(response, f_max)
+    saturated = _saturation(response, allocation, f_max)
+    lost = () if allocation is None else allocation.lost_dofs
     out = []
-    for c in COORDINATES:
+    for c, dof in zip(COORDINATES, DOF_NAMES, strict=True):
         e1, e2 = _series(response, f"e1_{c}"), _series(response, f"e2_{c}")
         d_sup = d_dot_sup = None
         if design.law_output == "a":  # the PID commands forces: it has no residual
@@ -248,6 +275,7 @@ def vehicle_bounds(
                 d_dot_sup=d_dot_sup,
                 h_hat=None if h is None else (float(h[0]), float(np.max(h))),
                 saturated=saturated,
+                lost=dof in lost,
                 t_final=float(t[-1] - t[0]),
             )
         )

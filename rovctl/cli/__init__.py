@@ -1,7 +1,8 @@
-"""Command-line interface: ``rovctl reproduce``, ``simulate``, ``sweep``, ``bounds`` and ``audit``.
+"""Command-line interface: ``rovctl reproduce``, ``simulate``, ``sweep``, ``audit``, ...
 
-A thin layer over the library: it parses arguments, calls :mod:`rovctl.studies.thesis`,
-:func:`rovctl.simulate` and :func:`rovctl.sweep`, and formats the results. Bad input
+A thin layer over the library: it parses arguments (:mod:`rovctl.cli.options`), calls
+:mod:`rovctl.studies.thesis`, :func:`rovctl.simulate`, :func:`rovctl.sweep`, the audits
+(``rovctl vehicle-audit``: :mod:`rovctl.cli.vehicle`) and formats the results. Bad input
 gives a one-line message on stderr and exit code 2.
 """
 
@@ -12,7 +13,6 @@ import csv
 import io
 import json
 import os
-import re
 import shutil
 import sys
 import traceback
@@ -41,6 +41,22 @@ from ..studies.audits.compare import (
 from ..studies.registry import CATALOG, CONTROLLER_RANGES, format_catalog
 from ..studies.tuning.search import mismatch_ranges, tune
 from .formats import format_observer, format_output_feedback, format_table_5_1
+from .options import (
+    _add_audit_draws,
+    _add_journal,
+    _audit_ranges,
+    _given_backend,
+    _join_negative_values,
+    _parse_floats,
+    _parse_param,
+    _parse_range,
+    _parse_vary,
+    _Parser,
+    _plots_dir,
+    _progress,
+    _UsageError,
+)
+from .vehicle import _add_vehicle_audit
 
 REPRODUCTIONS = ("table-5.1", "observer", "output-feedback")
 STUDIES = ("baselines", "digital", "bluerov2")
@@ -64,80 +80,6 @@ other work running; 'all' also with the default backend, compiled with the jax e
                    a one-sample delay and a current, five scenarios, healthy and with a
                    failed thruster (not in all; 13 min of CPU, 26 min
                    measured with other work running)"""
-
-
-class _UsageError(Exception):
-    pass
-
-
-class _Parser(argparse.ArgumentParser):
-    def error(self, message):  # one line, exit code 2, no usage dump
-        raise _UsageError(message)
-
-
-# Options that take a value which may be a negative number ("--x0 -1,2").
-_VALUE_OPTIONS = tuple("--x0 --param --vary --range --t-final --dt --tol --seed --runs".split())
-_NEGATIVE = re.compile(r"^-(\d|\.\d|inf|nan)", re.IGNORECASE)
-
-
-def _join_negative_values(argv: Sequence[str]) -> list[str]:
-    """Write ``--opt -1,2`` as ``--opt=-1,2`` so that argparse takes it as a value."""
-    out: list[str] = []
-    args = list(argv)
-    i = 0
-    while i < len(args):
-        a = args[i]
-        if a in _VALUE_OPTIONS and i + 1 < len(args) and _NEGATIVE.match(args[i + 1]):
-            out.append(f"{a}={args[i + 1]}")
-            i += 2
-            continue
-        out.append(a)
-        i += 1
-    return out
-
-
-def _plots_dir(path: str | None) -> str | None:
-    """Check (and create) a --plots directory before any computation."""
-    if path is None:
-        return None
-    if os.path.exists(path) and not os.path.isdir(path):
-        raise ValueError(f"--plots {path!r} is a file, not a directory")
-    try:
-        os.makedirs(path, exist_ok=True)
-    except OSError as exc:
-        raise ValueError(f"--plots {path!r} cannot be created: {exc.strerror}") from None
-    if not os.access(path, os.W_OK):
-        raise ValueError(f"--plots {path!r} is not writable")
-    return path
-
-
-def _progress(args) -> bool | None:
-    return False if getattr(args, "quiet", False) else None
-
-
-def _parse_param(text: str) -> tuple[str, float]:
-    name, sep, value = text.partition("=")
-    if not sep or not name:
-        raise ValueError(f"--param must look like NAME=VALUE, got {text!r}")
-    try:
-        return name.strip(), _number(value)
-    except (ValueError, ZeroDivisionError):
-        raise ValueError(
-            f"--param {name}: value must be a number or a fraction P/Q, got {value!r}"
-        ) from None
-
-
-def _number(text: str) -> float:
-    """Read a number, or a fraction ``P/Q`` of two (an exponent such as ``1/3``)."""
-    num, sep, den = text.partition("/")
-    return float(num) / float(den) if sep else float(text)
-
-
-def _parse_floats(text: str, name: str) -> list[float]:
-    try:
-        return [float(v) for v in text.split(",")]
-    except ValueError:
-        raise ValueError(f"{name} must be comma-separated numbers, got {text!r}") from None
 
 
 def _write_figures(plot: str, data, directory: str) -> str:
@@ -172,11 +114,8 @@ def _cmd_reproduce(args) -> int:
             if args.plots:
                 texts.append(_write_figures("plot_digital", results, args.plots))
         if name == "bluerov2":
-            results = bluerov2.reproduce_bluerov2(
-                progress=progress,
-                # the study's own default (NumPy) unless --backend is given
-                **({} if args.backend is None else {"backend": args.backend}),
-            )
+            # the study's own default (NumPy) unless --backend is given
+            results = bluerov2.reproduce_bluerov2(progress=progress, **_given_backend(args))
             payload[name] = jsonable({k: v for k, v in results.items() if k != "series"})
             texts.append(bluerov2.format_bluerov2(results))
             if args.plots:
@@ -256,29 +195,6 @@ def _cmd_simulate(args) -> int:
     return 0
 
 
-def _parse_vary(text: str):
-    """``NAME=LOW:HIGH`` (uniform draw) or ``NAME=v1,v2,...`` (grid) for ``--vary``."""
-    name, sep, value = text.partition("=")
-    name = name.strip()
-    if not sep or not name or not value:
-        raise ValueError(f"--vary must look like NAME=LOW:HIGH or NAME=v1,v2,..., got {text!r}")
-    if ":" in value:
-        parts = value.split(":")
-        if len(parts) != 2:
-            raise ValueError(f"--vary {name}: a range is LOW:HIGH, got {value!r}")
-        return name, _low_high(parts, value, f"--vary {name}")
-    return name, _parse_floats(value, f"--vary {name}")
-
-
-def _low_high(parts: list[str], value: str, what: str) -> tuple[float, float]:
-    """Return ``(LOW, HIGH)`` of ``LOW:HIGH`` split into `parts`; errors name `what`."""
-    try:
-        lo, hi = (float(v) for v in parts)
-    except ValueError:
-        raise ValueError(f"{what}: LOW and HIGH must be numbers, got {value!r}") from None
-    return lo, hi
-
-
 def _cmd_sweep(args) -> int:
 
     vary = dict(_parse_vary(v) for v in args.vary)
@@ -319,22 +235,10 @@ def _cmd_bounds(args) -> int:
     return 0
 
 
-def _parse_range(text: str) -> tuple[str, tuple[float, float]]:
-    name, sep, value = text.partition("=")
-    parts = value.split(":")
-    if not sep or not name.strip() or len(parts) != 2:
-        raise ValueError(f"--range must look like NAME=LOW:HIGH, got {text!r}")
-    return name.strip(), _low_high(parts, value, f"--range {name.strip()}")
-
-
 def _cmd_audit(args) -> int:
 
     _plots_dir(args.plots)
-    ranges = dict(_parse_range(r) for r in args.range) if args.range else {}
-    for name, value in (_parse_param(t) for t in args.param):
-        if name in ranges:
-            raise ValueError(f"--param {name}: also given as --range; give one of them")
-        ranges[name] = (value, value)  # a fixed override: a draw of one value
+    ranges = _audit_ranges(args)
     V.integer("--chunk-size", args.chunk_size, minimum=1)
     res = audit(
         args.design,
@@ -524,24 +428,11 @@ def _add_audit(sub) -> None:
     """Add ``rovctl audit`` to the subcommands."""
     a = sub.add_parser("audit", help="bounds vs measured settling over N random runs")
     a.add_argument("design", type=design_key, choices=AUDIT_DESIGNS)
-    a.add_argument("--runs", type=int, required=True, help="number of runs N (>= 1)")
-    a.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
-    a.add_argument(
-        "--range",
-        action="append",
-        metavar="NAME=LOW:HIGH",
-        help="uniform draw replacing the design's default draw of the same name (the other "
-        "defaults stay), repeatable "
-        "(NAME: a state label such as plant_theta, observer_q_hat, or a parameter such as "
-        "a1, c1, controller.k)",
-    )
-    a.add_argument(
-        "--param",
-        action="append",
-        default=[],
-        metavar="NAME=VALUE",
-        help="fixed parameter override for every run, repeatable (e.g. controller.k=2); "
-        "the default draws stay",
+    _add_audit_draws(
+        a,
+        "a state label such as plant_theta, observer_q_hat, or a parameter such as a1, c1, "
+        "controller.k",
+        "controller.k=2",
     )
     a.add_argument("--tol", type=float, help="settling band for every signal (default per design)")
     a.add_argument("--t-final", type=float, help="horizon, s (default per design)")
@@ -616,26 +507,22 @@ def _add_tune(sub) -> None:
     t.set_defaults(func=_cmd_tune)
 
 
-def _add_journal(p, chunk: str) -> None:
-    """Add ``--out FILE`` and ``--resume`` (a long job's journal) to a subcommand."""
-    p.add_argument("--out", metavar="FILE", help=f"append each finished {chunk} to FILE")
-    p.add_argument("--resume", action="store_true", help="continue the journal FILE of --out")
-
-
 BACKEND_HELP = (
     "engine: numpy, jax (compiled; needs the extra: {extra}) or auto (compiled where the "
     "loop compiles); default {default}"
 )
 
 
+_OWN_BACKEND = {
+    "simulate": "numpy: python-control's path",
+    "vehicle-audit": "numpy (the audit's own: the 6-DOF program's compilation does not pay)",
+}
+
+
 def _add_backend(sub, commands: Sequence[str]) -> None:
     """Add ``--backend {numpy,jax,auto}`` to `commands` (simulate: python-control's path)."""
     for name in commands:
-        default = (
-            "numpy: python-control's path"
-            if name == "simulate"
-            else f"the configured one ({BACKEND_ENV}, else auto)"
-        )
+        default = _OWN_BACKEND.get(name, f"the configured one ({BACKEND_ENV}, else auto)")
         sub.choices[name].add_argument(
             "--backend",
             choices=BACKENDS,
@@ -686,9 +573,10 @@ def build_parser() -> argparse.ArgumentParser:
     _add_bounds(sub)
     _add_designs(sub)
     _add_audit(sub)
+    _add_vehicle_audit(sub)
     _add_tune(sub)
-    _add_max_seconds(sub, ("simulate", "sweep", "bounds", "audit", "tune"))
-    _add_backend(sub, ("reproduce", "simulate", "sweep", "audit", "tune"))
+    _add_max_seconds(sub, ("simulate", "sweep", "bounds", "audit", "vehicle-audit", "tune"))
+    _add_backend(sub, ("reproduce", "simulate", "sweep", "audit", "vehicle-audit", "tune"))
     return p
 
 

@@ -40,8 +40,10 @@ error :math:`e = \eta - \eta_d` per DOF (NED position m, Euler angles rad) and t
 - ``energy``: the thrust effort :math:`E = \int_0^T \sum_i |f_i|\,dt`, N s (trapezoid
   rule): what the thrusters' electrical energy grows with (not the energy itself, whose
   map from thrust is not part of the model);
-- ``saturated``: the share of samples at which at least one thruster's command (the
-  allocation's output) is at its limit, :math:`|f_{c,i}| \ge (1 - 10^{-9})f_{max}`;
+- ``saturated``: the share of samples at which at least one healthy thruster's command
+  (the allocation's output) is at either end of its own box
+  (:meth:`rovctl.blocks.ThrusterAllocation.saturated_share`, the rule the audit and
+  :func:`rovctl.analysis.vehicle_bounds` use; a failed thruster never counts);
 - ``peak``: :math:`\max_{i,k}|f_i(t_k)|`, N.
 
 The result, also the JSON of ``rovctl reproduce bluerov2 --format json`` (non-finite
@@ -288,7 +290,7 @@ def _kept(n: int) -> list[str]:
     )
 
 
-def run_metrics(time, eta, eta_d, force, command, f_max) -> dict:
+def run_metrics(time, eta, eta_d, force, command, allocation: ThrusterAllocation) -> dict:
     """Return the metrics of one run (module text) from its sampled series.
 
     Parameters
@@ -299,8 +301,8 @@ def run_metrics(time, eta, eta_d, force, command, f_max) -> dict:
         Pose and reference.
     force, command : numpy.ndarray, shape (n, N)
         Thrust delivered and commanded, N.
-    f_max : numpy.ndarray, shape (n,)
-        Limits, N.
+    allocation : ThrusterAllocation
+        The run's allocation: its limits and failed thrusters for ``saturated``.
 
     Returns
     -------
@@ -310,14 +312,16 @@ def run_metrics(time, eta, eta_d, force, command, f_max) -> dict:
     e = eta - eta_d
     bands = [SETTLE_BAND["position"]] * 3 + [SETTLE_BAND["angle"]] * 3
     settle = {c: float(settling_time(time, e[i], bands[i])) for i, c in enumerate(COORDINATES)}
-    at_limit = np.any(np.abs(command) >= (1 - 1e-9) * np.asarray(f_max)[:, None], axis=0)
     return {
         "IAE": {c: float(np.trapezoid(np.abs(e[i]), time)) for i, c in enumerate(COORDINATES)},
         "RMS": {c: float(np.sqrt(np.mean(e[i] ** 2))) for i, c in enumerate(COORDINATES)},
         "settle": settle,
         "settle_all": max(settle.values()),
         "energy": float(np.trapezoid(np.sum(np.abs(force), axis=0), time)),
-        "saturated": float(np.mean(at_limit)),
+        # a run that went non-finite (simulate_batch warned) has NaN metrics, null in JSON
+        "saturated": allocation.saturated_share(command)
+        if np.isfinite(command).all()
+        else math.nan,
         "peak": float(np.max(np.abs(force))),
     }
 
@@ -443,7 +447,7 @@ def reproduce_bluerov2(
                             rec["eta_d"],
                             rec["f"],
                             rec["f_c"],
-                            alloc.f_max,
+                            alloc,
                         )
                         if keep_series:
                             series[v][s][d] = rec

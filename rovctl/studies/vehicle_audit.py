@@ -276,8 +276,9 @@ def vehicle_audit(
     allocation : ThrusterAllocation, optional
         Thrusters with their limits (and failures) between the controller and the
         vehicle, with the T200 lag; default none: the wrench acts directly. A run with a
-        thruster at its limit voids every bound of that run; a DOF the failures leave
-        uncontrollable (``allocation.lost_dofs``) has no applicable bound.
+        thruster at its limit (:meth:`ThrusterAllocation.saturated_share`, each thruster
+        against its own box, a failed one never) voids every bound of that run; a DOF the
+        failures leave uncontrollable (``allocation.lost_dofs``) has no applicable bound.
     t_final : float, default 30
         Horizon, s.
     dt : float, default 5e-3
@@ -460,12 +461,12 @@ def _chunk(setup, sl: slice, x0: dict, pdraw: dict, drawn: dict, guard) -> dict:
     t = res.time
     sig = {name: res.signal(name) for name in loop.output_labels}
     sat = None
-    if allocation is not None:
-        forces = np.stack([sig[y] for y in loop.output_labels if y.endswith("_c")])
-        hi = allocation.f_max[:, None, None] * (1.0 - 1e-9)
-        lo = allocation.f_min[:, None, None] * (1.0 - 1e-9)
-        at_limit = (forces >= hi) | (forces <= lo)  # a thruster at either end of its box
-        sat = np.mean(np.any(at_limit, axis=0), axis=-1)
+    if allocation is not None:  # the one rule, on the finite runs (the others are skipped)
+        forces = np.stack([sig[f"f{k + 1}_c"] for k in range(allocation.matrix.shape[1])])
+        sat = np.full(res.n_runs, np.nan)
+        finite = np.asarray(res.finite, dtype=bool)
+        if finite.any():
+            sat[finite] = allocation.saturated_share(forces[:, finite])
     dd = np.diff(t)
     per_dof = {}
     for c in COORDINATES:

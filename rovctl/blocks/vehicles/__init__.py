@@ -10,7 +10,7 @@ The vehicle (:mod:`rovctl.blocks.vehicles.bluerov2`)
 The thrusters (:mod:`rovctl.blocks.vehicles.thrusters`)
     The Heavy's geometry, allocation_matrix, the T200's limits and lag (thruster_lag),
     the allocation with saturation and failed thrusters (ThrusterAllocation, allocate,
-    thrust_allocator).
+    thrust_allocator), and the one rule of a thruster at its limit (saturated_share).
 Computed torque (:mod:`rovctl.blocks.vehicles.inverse_dynamics`)
     computed_torque, lumped_disturbance and the kinematics they need (J^-1, J-dot nu).
 The designs on it (:mod:`rovctl.blocks.vehicles.control`)
@@ -54,12 +54,14 @@ from .thrusters import (
     ALLOCATION_REGULARISATION,
     HEAVY_THRUSTER_DIRECTIONS,
     HEAVY_THRUSTER_POSITIONS,
+    SATURATION_RTOL,
     T200_FORWARD_N,
     T200_LAG_S,
     T200_REVERSE_N,
     ThrusterAllocation,
     allocate,
     allocation_matrix,
+    saturated_share,
     thrust_allocator,
     thruster_lag,
 )
@@ -73,6 +75,7 @@ __all__ = [
     "HEAVY_THRUSTER_POSITIONS",
     "MODEL_KEYS",
     "PITCH_WARNING_DEG",
+    "SATURATION_RTOL",
     "T200_FORWARD_N",
     "T200_LAG_S",
     "T200_REVERSE_N",
@@ -94,6 +97,7 @@ __all__ = [
     "mass_matrix",
     "pid_pole_placement",
     "restoring_forces",
+    "saturated_share",
     "thrust_allocator",
     "thruster_lag",
     "vehicle_controller",

@@ -31,6 +31,10 @@ ViktorNfa/bluerov2_dynamics gives for von Benzon et al.'s thruster dynamics:
 
 Allocation :math:`\tau \mapsto f` (:class:`ThrusterAllocation`): the rule is in its
 docstring; it handles saturation and failed thrusters.
+
+Saturation (:func:`saturated_share`, :meth:`ThrusterAllocation.saturated_share`): the one
+rule of "a thruster at its limit" that the study, the audit and
+:func:`rovctl.analysis.vehicle_bounds` all use, per thruster and per end of its box.
 """
 
 from __future__ import annotations
@@ -49,12 +53,14 @@ __all__ = [
     "ALLOCATION_REGULARISATION",
     "HEAVY_THRUSTER_DIRECTIONS",
     "HEAVY_THRUSTER_POSITIONS",
+    "SATURATION_RTOL",
     "T200_FORWARD_N",
     "T200_LAG_S",
     "T200_REVERSE_N",
     "ThrusterAllocation",
     "allocate",
     "allocation_matrix",
+    "saturated_share",
     "thrust_allocator",
     "thruster_lag",
 ]
@@ -99,6 +105,15 @@ HEAVY_THRUSTER_DIRECTIONS = (
 
 ALLOCATION_REGULARISATION = 1e-6
 r"""The weight :math:`\mu` of :math:`\mu^2\|f\|^2` in the saturated allocation, N/N."""
+
+
+SATURATION_RTOL = 1e-9
+r"""Relative tolerance of "at its limit": :math:`f_i \ge f_{max,i} - 10^{-9}|f_{max,i}|`.
+
+The allocation clips its commands to the box (rule 4 of :class:`ThrusterAllocation`), so a
+saturated command equals its limit but for the rounding of the solver and of a sampled
+or compiled path; :math:`10^{-9}` of the limit (40 nN for the T200) absorbs that rounding
+and nothing a thruster could deliver."""
 
 
 def _geometry(positions, directions) -> tuple[np.ndarray, np.ndarray]:
@@ -160,6 +175,95 @@ def _limits(name: str, value, n: int) -> np.ndarray:
     if arr.shape != (n,):
         raise ValueError(f"{name} must be a number or have {n} entries, got shape {arr.shape}")
     return arr
+
+
+def _mask(failed, n: int) -> np.ndarray:
+    mask = np.zeros(n, dtype=bool) if failed is None else np.asarray(failed)
+    if mask.dtype != bool or mask.shape != (n,):
+        raise ValueError(
+            f"failed must be a sequence of {n} bools (True = failed thruster), got {failed!r}"
+        )
+    return mask.copy()
+
+
+def saturated_share(
+    forces: Sequence[Sequence[float]] | np.ndarray,
+    f_min: float | Sequence[float],
+    f_max: float | Sequence[float],
+    *,
+    failed: Sequence[bool] | None = None,
+) -> float | np.ndarray:
+    r"""Return the share of samples at which a thruster is at its limit: the one rule.
+
+    A sample is *saturated* when at least one healthy thruster :math:`i` is at either end
+    of its own box, :math:`f_i \ge f_{max,i} - \epsilon|f_{max,i}|` or :math:`f_i \le
+    f_{min,i} + \epsilon|f_{min,i}|` (:math:`\epsilon` = :data:`SATURATION_RTOL`): each
+    thruster against its own limits, forward and reverse apart (the T200 pushes 5.25 kgf
+    forward and 4.1 kgf in reverse, :data:`T200_FORWARD_N`, :data:`T200_REVERSE_N`). The
+    forces to give are the commands, the allocation's outputs ``f1_c ...``: they sit on the
+    limit when the box binds, where the lag's forces only approach it.
+
+    A failed thruster never counts: it gives no force (rule 1 of
+    :class:`ThrusterAllocation`, command 0), so it is not at a limit it could push
+    against; what its loss costs is in :attr:`ThrusterAllocation.lost_dofs` and in the
+    healthy thrusters' saturation. Its limits are not read (a box of (0, 0) is allowed
+    for it). A healthy thruster whose box ends at 0 (one that pushes one way only) is at
+    that end whenever its force is 0: it cannot give more that way.
+
+    Parameters
+    ----------
+    forces : array_like, shape (n, ..., N)
+        Forces, N: thrusters on the first axis, samples on the last (e.g. ``(n, N)`` for
+        one run, ``(n, runs, N)`` for a batch); finite.
+    f_min, f_max : float or array_like of n floats
+        Each thruster's limits, N; ``f_min < f_max`` for every healthy thruster.
+    failed : sequence of n bools, optional
+        ``True`` for a failed thruster (left out).
+
+    Returns
+    -------
+    float or numpy.ndarray
+        The share in [0, 1]: a float for ``(n, N)`` forces, else an array of shape
+        ``forces.shape[1:-1]``.
+
+    Raises
+    ------
+    ValueError
+        For forces that are not finite or have fewer than 2 dimensions, limits or a mask
+        whose length is not ``forces.shape[0]``, or ``f_min >= f_max`` on a healthy
+        thruster.
+
+    Examples
+    --------
+    Two thrusters with the T200's asymmetric box, three samples: the second thruster
+    sits at its reverse limit in sample 2, nothing in samples 1 and 3 is at a limit
+    (50 N forward is below 51.5 N; -40 N is just inside -40.2 N):
+
+    >>> f = [[50.0, 10.0, 0.0], [0.0, -T200_REVERSE_N, -40.0]]
+    >>> saturated_share(f, -T200_REVERSE_N, T200_FORWARD_N)
+    0.3333333333333333
+    """
+    arr = V.number_array("forces", forces)
+    if arr.ndim < 2:
+        raise ValueError(
+            f"forces must have shape (n_thrusters, ..., n_samples), got shape {arr.shape}"
+        )
+    n = arr.shape[0]
+    lo, hi = _limits("f_min", f_min, n), _limits("f_max", f_max, n)
+    healthy = ~_mask(failed, n)
+    bad = np.flatnonzero(healthy & (lo >= hi))
+    if bad.size:
+        i = int(bad[0])
+        raise ValueError(
+            f"f_min must be < f_max for every healthy thruster; thruster {i + 1} has "
+            f"f_min = {lo[i]!r} >= f_max = {hi[i]!r}"
+        )
+    pad = (slice(None),) + (None,) * (arr.ndim - 1)
+    top = (hi - SATURATION_RTOL * np.abs(hi))[pad]
+    bottom = (lo + SATURATION_RTOL * np.abs(lo))[pad]
+    at_limit = ((arr >= top) | (arr <= bottom))[healthy]
+    share = np.mean(np.any(at_limit, axis=0), axis=-1)
+    return float(share) if share.ndim == 0 else share
 
 
 class ThrusterAllocation:
@@ -240,12 +344,8 @@ class ThrusterAllocation:
                 "thruster limits must satisfy f_min < 0 < f_max (a thruster pushes both "
                 f"ways), got f_min = {lo.tolist()}, f_max = {hi.tolist()}"
             )
-        mask = np.zeros(n, dtype=bool) if failed is None else np.asarray(failed)
-        if mask.dtype != bool or mask.shape != (n,):
-            raise ValueError(
-                f"failed must be a sequence of {n} bools (True = failed thruster), got {failed!r}"
-            )
-        self.matrix, self.f_min, self.f_max, self.failed = b, lo, hi, mask.copy()
+        mask = _mask(failed, n)
+        self.matrix, self.f_min, self.f_max, self.failed = b, lo, hi, mask
         healthy = ~mask
         self._bh = b[:, healthy]
         self.pinv = np.zeros((n, 6))
@@ -278,6 +378,26 @@ class ThrusterAllocation:
         for j in out:
             f[:, j] = self._bounded(cols[:, j])
         return np.clip(f, lo, hi).reshape((-1, *t.shape[1:]))
+
+    def saturated_share(
+        self, forces: Sequence[Sequence[float]] | np.ndarray
+    ) -> float | np.ndarray:
+        r"""Return the share of samples with a thruster at its limit (:func:`saturated_share`).
+
+        With this allocation's limits and failed thrusters (a failed thruster never
+        counts).
+
+        Parameters
+        ----------
+        forces : array_like, shape (n, ..., N)
+            The commands (the allocation's outputs), N: thrusters first, samples last.
+
+        Returns
+        -------
+        float or numpy.ndarray
+            A float for ``(n, N)``, else shape ``forces.shape[1:-1]``.
+        """
+        return saturated_share(forces, self.f_min, self.f_max, failed=self.failed)
 
     def _bounded(self, tau: np.ndarray) -> np.ndarray:
         """Step 3 of the rule for one wrench."""

@@ -1,0 +1,165 @@
+"""The command line's shared option parsing: values, ranges, journals, errors.
+
+Every subcommand reads ``NAME=VALUE``, ``NAME=LOW:HIGH``, ``--out``/``--resume`` and
+``--quiet`` through these helpers, so that each option means and fails the same way
+everywhere (a :class:`ValueError` here is one line on stderr and exit code 2,
+:func:`rovctl.cli.main`).
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import re
+from collections.abc import Sequence
+
+
+class _UsageError(Exception):
+    pass
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message):  # one line, exit code 2, no usage dump
+        raise _UsageError(message)
+
+
+# Options that take a value which may be a negative number ("--x0 -1,2").
+_VALUE_OPTIONS = tuple(
+    "--x0 --param --gain --vary --range --t-final --dt --tol --seed --runs".split()
+)
+_NEGATIVE = re.compile(r"^-(\d|\.\d|inf|nan)", re.IGNORECASE)
+
+
+def _join_negative_values(argv: Sequence[str]) -> list[str]:
+    """Write ``--opt -1,2`` as ``--opt=-1,2`` so that argparse takes it as a value."""
+    out: list[str] = []
+    args = list(argv)
+    i = 0
+    while i < len(args):
+        a = args[i]
+        if a in _VALUE_OPTIONS and i + 1 < len(args) and _NEGATIVE.match(args[i + 1]):
+            out.append(f"{a}={args[i + 1]}")
+            i += 2
+            continue
+        out.append(a)
+        i += 1
+    return out
+
+
+def _plots_dir(path: str | None) -> str | None:
+    """Check (and create) a --plots directory before any computation."""
+    if path is None:
+        return None
+    if os.path.exists(path) and not os.path.isdir(path):
+        raise ValueError(f"--plots {path!r} is a file, not a directory")
+    try:
+        os.makedirs(path, exist_ok=True)
+    except OSError as exc:
+        raise ValueError(f"--plots {path!r} cannot be created: {exc.strerror}") from None
+    if not os.access(path, os.W_OK):
+        raise ValueError(f"--plots {path!r} is not writable")
+    return path
+
+
+def _progress(args) -> bool | None:
+    return False if getattr(args, "quiet", False) else None
+
+
+def _parse_param(text: str, option: str = "--param") -> tuple[str, float]:
+    name, sep, value = text.partition("=")
+    if not sep or not name:
+        raise ValueError(f"{option} must look like NAME=VALUE, got {text!r}")
+    try:
+        return name.strip(), _number(value)
+    except (ValueError, ZeroDivisionError):
+        raise ValueError(
+            f"{option} {name}: value must be a number or a fraction P/Q, got {value!r}"
+        ) from None
+
+
+def _number(text: str) -> float:
+    """Read a number, or a fraction ``P/Q`` of two (an exponent such as ``1/3``)."""
+    num, sep, den = text.partition("/")
+    return float(num) / float(den) if sep else float(text)
+
+
+def _parse_floats(text: str, name: str) -> list[float]:
+    try:
+        return [float(v) for v in text.split(",")]
+    except ValueError:
+        raise ValueError(f"{name} must be comma-separated numbers, got {text!r}") from None
+
+
+def _parse_vary(text: str):
+    """``NAME=LOW:HIGH`` (uniform draw) or ``NAME=v1,v2,...`` (grid) for ``--vary``."""
+    name, sep, value = text.partition("=")
+    name = name.strip()
+    if not sep or not name or not value:
+        raise ValueError(f"--vary must look like NAME=LOW:HIGH or NAME=v1,v2,..., got {text!r}")
+    if ":" in value:
+        parts = value.split(":")
+        if len(parts) != 2:
+            raise ValueError(f"--vary {name}: a range is LOW:HIGH, got {value!r}")
+        return name, _low_high(parts, value, f"--vary {name}")
+    return name, _parse_floats(value, f"--vary {name}")
+
+
+def _low_high(parts: list[str], value: str, what: str) -> tuple[float, float]:
+    """Return ``(LOW, HIGH)`` of ``LOW:HIGH`` split into `parts`; errors name `what`."""
+    try:
+        lo, hi = (float(v) for v in parts)
+    except ValueError:
+        raise ValueError(f"{what}: LOW and HIGH must be numbers, got {value!r}") from None
+    return lo, hi
+
+
+def _parse_range(text: str) -> tuple[str, tuple[float, float]]:
+    name, sep, value = text.partition("=")
+    parts = value.split(":")
+    if not sep or not name.strip() or len(parts) != 2:
+        raise ValueError(f"--range must look like NAME=LOW:HIGH, got {text!r}")
+    return name.strip(), _low_high(parts, value, f"--range {name.strip()}")
+
+
+def _add_journal(p, chunk: str) -> None:
+    """Add ``--out FILE`` and ``--resume`` (a long job's journal) to a subcommand."""
+    p.add_argument("--out", metavar="FILE", help=f"append each finished {chunk} to FILE")
+    p.add_argument("--resume", action="store_true", help="continue the journal FILE of --out")
+
+
+def _add_audit_draws(p, names: str, example: str) -> None:
+    """Add an audit's ``--runs``, ``--seed``, ``--range`` and ``--param``.
+
+    :func:`_audit_ranges` reads them; `names` and `example` say what NAME can be.
+    """
+    p.add_argument("--runs", type=int, required=True, help="number of runs N (>= 1)")
+    p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
+    p.add_argument(
+        "--range",
+        action="append",
+        metavar="NAME=LOW:HIGH",
+        help="uniform draw replacing the default draw of the same name (the other defaults "
+        f"stay), repeatable (NAME: {names})",
+    )
+    p.add_argument(
+        "--param",
+        action="append",
+        default=[],
+        metavar="NAME=VALUE",
+        help=f"fixed value for every run, repeatable (e.g. {example}); the default draws stay",
+    )
+
+
+def _audit_ranges(args) -> dict[str, tuple[float, float]]:
+    """Return the draws of ``--range`` with ``--param`` as draws of one value (an audit's)."""
+    ranges = dict(_parse_range(r) for r in args.range) if args.range else {}
+    for name, value in (_parse_param(t) for t in args.param):
+        if name in ranges:
+            raise ValueError(f"--param {name}: also given as --range; give one of them")
+        ranges[name] = (value, value)  # a fixed override: a draw of one value
+    return ranges
+
+
+def _given_backend(args) -> dict:
+    """Return ``{'backend': ...}`` when ``--backend`` is given, else {} (the study's own)."""
+    return {} if args.backend is None else {"backend": args.backend}
