@@ -142,3 +142,6 @@ def test_vehicle_bounds_with_the_allocation_gives_the_audits_share():
         vehicle_bounds(res, ctrl.design, ctrl.params, allocation=alloc, f_max=40.0)
     with pytest.raises(TypeError, match="ThrusterAllocation"):
         vehicle_bounds(res, ctrl.design, ctrl.params, allocation="T200")
+    four = ThrusterAllocation(np.eye(6)[:, :4] + np.eye(6)[:, 2:6])
+    with pytest.raises(ValueError, match="allocation has 4 thrusters, the response 8"):
+        vehicle_bounds(res, ctrl.design, ctrl.params, allocation=four)

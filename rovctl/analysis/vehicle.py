@@ -154,6 +154,11 @@ def _saturation(response, allocation, f_max) -> float | None:
         raise ValueError(f"{given} given, but the response has no thruster outputs f1_c ... / f1")
     forces = np.array([_series(response, y) for y in names])
     if allocation is not None:
+        if len(names) != allocation.matrix.shape[1]:
+            raise ValueError(
+                f"allocation has {allocation.matrix.shape[1]} thrusters, the response "
+                f"{len(names)} ({names[0]} ... {names[-1]})"
+            )
         return allocation.saturated_share(forces)
     lim = V.positive("f_max", f_max)
     return saturated_share(forces, -lim, lim)

@@ -276,9 +276,10 @@ def vehicle_audit(
     allocation : ThrusterAllocation, optional
         Thrusters with their limits (and failures) between the controller and the
         vehicle, with the T200 lag; default none: the wrench acts directly. A run with a
-        thruster at its limit (:meth:`ThrusterAllocation.saturated_share`, each thruster
-        against its own box, a failed one never) voids every bound of that run; a DOF the
-        failures leave uncontrollable (``allocation.lost_dofs``) has no applicable bound.
+        thruster at its limit
+        (:meth:`rovctl.blocks.ThrusterAllocation.saturated_share`: each thruster against
+        its own box, a failed one never) voids every bound of that run; a DOF the failures
+        leave uncontrollable (``allocation.lost_dofs``) has no applicable bound.
     t_final : float, default 30
         Horizon, s.
     dt : float, default 5e-3

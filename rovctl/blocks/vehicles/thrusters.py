@@ -205,8 +205,8 @@ def saturated_share(
 
     A failed thruster never counts: it gives no force (rule 1 of
     :class:`ThrusterAllocation`, command 0), so it is not at a limit it could push
-    against; what its loss costs is in :attr:`ThrusterAllocation.lost_dofs` and in the
-    healthy thrusters' saturation. Its limits are not read (a box of (0, 0) is allowed
+    against; what its loss costs is in the allocation's ``lost_dofs`` and in the healthy
+    thrusters' saturation. Its limits are not read (a box of (0, 0) is allowed
     for it). A healthy thruster whose box ends at 0 (one that pushes one way only) is at
     that end whenever its force is 0: it cannot give more that way.
 
