@@ -2,8 +2,8 @@
 
 Every equation in rovctl is written once, against a small namespace ``m`` that provides
 ``sin``, ``cos``, ``sign``, ``where(cond, a, b)``, ``clip(v, lo, hi)``, ``round(v)``
-(halves to even) and ``number(v)`` (a value as the backend's number). Three namespaces
-exist:
+(halves to even), ``power(x, a)`` (``x ** a`` for ``x >= 0``) and ``number(v)`` (a value
+as the backend's number). Three namespaces exist:
 
 * :data:`SCALAR` works on Python floats with :mod:`math` (the fast path used inside
   :func:`control.input_output_response`, where each block sees one state vector),
@@ -26,6 +26,7 @@ from __future__ import annotations
 
 import importlib.util
 import math
+import operator
 import os
 from collections.abc import Mapping
 from types import SimpleNamespace
@@ -65,6 +66,7 @@ SCALAR = SimpleNamespace(
     where=_where_scalar,
     clip=_clip_scalar,
     round=_round_scalar,
+    power=operator.pow,
     number=float,
 )
 """Backend for one run: Python floats and :mod:`math`."""
@@ -119,7 +121,7 @@ def _of_module(name: str, module, **extra) -> SimpleNamespace:
     return SimpleNamespace(name=name, **{f: getattr(module, f) for f in _ARRAY_FUNCTIONS}, **extra)
 
 
-ARRAY = _of_module("array", np, number=float, time=SCALAR)
+ARRAY = _of_module("array", np, power=np.power, number=float, time=SCALAR)
 """Backend for a batch of runs: NumPy arrays, one entry per run."""
 
 
@@ -231,13 +233,39 @@ def jax_namespace() -> SimpleNamespace:
     global _JAX
     if _JAX is None:
         _, jnp = load_jax()
-        ns = _of_module("jax", jnp, number=lambda v: jnp.asarray(v, dtype=jnp.float64))
+        ns = _of_module(
+            "jax",
+            jnp,
+            power=_jax_power(jnp),
+            number=lambda v: jnp.asarray(v, dtype=jnp.float64),
+        )
         ns.time = ns
         _JAX = ns
     return _JAX
 
 
 _JAX: SimpleNamespace | None = None
+
+
+def _jax_power(jnp):
+    r"""Return the compiled backend's ``power(x, a)`` for :math:`x \ge 0`: :math:`e^{a\ln x}`.
+
+    XLA evaluates a float64 ``x ** a`` with a traced exponent by the C library's ``pow``,
+    one element at a time; :math:`\exp(a \ln x)` runs on its vectorised ``exp`` and
+    ``log`` and measured 9.4 against 14.2 ns per element on this project's 2-core machine
+    (``benchmarks/bench_compiled.py``'s loops spend most of their time in these powers).
+    The two differ by a few units in the last place of :math:`a\ln x` (relative
+    :math:`\sim 10^{-15}`). :math:`x = 0` gives :math:`0^a` as ``pow`` does (0 for
+    :math:`a > 0`, 1 for :math:`a = 0`); a NaN propagates.
+    """
+
+    def power(x, a):
+        x = jnp.asarray(x)
+        zero = x == 0
+        safe = jnp.where(zero, 1.0, x)
+        return jnp.where(zero, jnp.where(a == 0, 1.0, 0.0), jnp.exp(a * jnp.log(safe)))
+
+    return power
 
 
 def backend_for(x: np.ndarray) -> SimpleNamespace:
@@ -260,7 +288,7 @@ def sigpow(v, a, m):
     The one definition of the odd power used by every equation; :func:`sig` is its
     public, array form.
     """
-    return abs(v) ** a * m.sign(v)
+    return m.power(abs(v), a) * m.sign(v)
 
 
 class MemoArray:
@@ -279,6 +307,7 @@ class MemoArray:
     where = staticmethod(np.where)
     clip = staticmethod(np.clip)
     round = staticmethod(np.round)
+    power = staticmethod(np.power)
     number = staticmethod(float)
     time = SCALAR
 

@@ -48,6 +48,7 @@ from ..engine.batch import run_batch
 from ..engine.cost import CostGuard, check_max_seconds
 from ..engine.plan import loop_plan
 from ..engine.settings import check_horizon
+from .audits.chunks import journaled_chunks
 from .audits.compare import bound_holds
 from .audits.draws import check_ranges, draw_runs
 
@@ -382,25 +383,23 @@ def vehicle_audit(
     }
     setup = (loop, d, ctrl.params, allocation, lost, tf, step, decimate, tol, backend)
     with open_journal(out, resume=resume, kind="vehicle_audit", fingerprint=fingerprint) as jl:
-        done = {r["chunk"]: r for r in jl.records}
+        resumed = len(jl.records)
         bar = progress_bar(progress, n, "vehicle audit", "run")
-        rounds = math.ceil(n / chunk_size) - len(done)
-        guard = (
-            CostGuard(limit, "vehicle_audit", n_runs=n, rounds=rounds, bar=bar) if rounds else None
-        )
-        records = []
         try:
-            for k, start in enumerate(range(0, n, chunk_size)):
-                rec = done.get(k)
-                if rec is None:
-                    sl = slice(start, min(n, start + chunk_size))
-                    rec = _chunk(setup, sl, x0, pdraw, drawn, guard)
-                    guard = None  # the first simulated chunk only
-                    rec["chunk"] = k
-                    jl.append(rec)
-                records.append(rec)
-                if bar is not None:
-                    bar.update(len(rec["runs"]))
+            records = list(
+                journaled_chunks(
+                    jl,
+                    n,
+                    chunk_size,
+                    simulate=lambda sl, guard: _simulate(setup, sl, x0, pdraw, guard),
+                    analyse=lambda sl, res: _chunk(setup, sl, res, drawn),
+                    guard=lambda rounds: CostGuard(
+                        limit, "vehicle_audit", n_runs=n, rounds=rounds, bar=bar
+                    ),
+                    bar=bar,
+                    overlap=backend != "numpy",
+                )
+            )
         finally:
             if bar is not None:
                 bar.close()
@@ -427,19 +426,19 @@ def vehicle_audit(
             )
             for dof in DOF_NAMES
         },
-        "resumed_chunks": len(done),
+        "resumed_chunks": resumed,
     }
     return VehicleAuditResult(key, summary, runs)
 
 
-def _chunk(setup, sl: slice, x0: dict, pdraw: dict, drawn: dict, guard) -> dict:
-    """Simulate and analyse the runs `sl`; return the journal record ``{'runs': [...]}``."""
-    loop, d, params, allocation, lost, tf, step, decimate, tol, backend = setup
+def _simulate(setup, sl: slice, x0: dict, pdraw: dict, guard):
+    """Simulate the runs `sl` (the batch engine's result)."""
+    loop, d, _, _, _, tf, step, decimate, tol, backend = setup
     surface = "s" in d.outputs
     settling = {f"e1_{c}": tol for c in COORDINATES}
     if surface:
         settling |= {f"s_{c}": tol for c in COORDINATES}
-    res = run_batch(
+    return run_batch(
         loop,
         tf,
         x0={k: v[sl] for k, v in x0.items()} or None,
@@ -457,6 +456,12 @@ def _chunk(setup, sl: slice, x0: dict, pdraw: dict, drawn: dict, guard) -> dict:
         guard=guard,
         backend=backend,
     )
+
+
+def _chunk(setup, sl: slice, res, drawn: dict) -> dict:
+    """Analyse the simulated runs `sl`; return the journal record ``{'runs': [...]}``."""
+    loop, d, params, allocation, lost, tf = setup[:6]
+    surface = "s" in d.outputs
     t = res.time
     sig = {name: res.signal(name) for name in loop.output_labels}
     sat = None

@@ -56,6 +56,7 @@ from ..registry import (
     audit_design,
     loop_design,
 )
+from .chunks import journaled_chunks
 from .draws import audit_spec, check_ranges, check_tol, draw_runs
 from .reports import format_audit, format_bounds_report, format_bounds_table
 from .runs import (
@@ -522,9 +523,10 @@ def _audit_runs(
 ):
     """Simulate and analyse the runs chunk by chunk, or read them back from the journal.
 
-    ``jl`` is ``(journal, limit, backend)``: the first chunk simulated carries the cost
-    guard (:mod:`rovctl.engine.cost`), whose first steps estimate the audit's remaining
-    chunks; every chunk runs on `backend`.
+    ``jl`` is ``(journal, limit, backend)``: the chunks go through
+    :func:`rovctl.studies.audits.chunks.journaled_chunks` (the first chunk simulated carries
+    the cost guard; on the compiled engine the next chunk is simulated while this one is
+    analysed); every chunk runs on `backend`.
 
     Returns ``(entries, envelopes, time, warnings, resumed)``: the per-run entries, the
     envelope rows, the sample times, the warnings the chunks raised (``[category name,
@@ -532,62 +534,44 @@ def _audit_runs(
     raised when it ran) and the number of chunks read back.
     """
     journal, limit, backend = jl
-    done = {r["chunk"]: r for r in journal.records}
-    records = []
+    resumed = len(journal.records)
     bar = progress_bar(progress, n, "audit", "run")
-    rounds = math.ceil(n / chunk_size) - len(done)
-    guard = CostGuard(limit, "audit", n_runs=n, rounds=rounds, bar=bar) if rounds else None
+
+    def sim(sl, guard):
+        cx0 = {k: v[sl] for k, v in x0.items()}
+        cpar = {k: v[sl] for k, v in pdraw.items()}
+        return cpar, simulate_chunk(loop, spec, tf, step, decimate, cx0, cpar, tol, guard, backend)
+
+    def analyse(sl, raw):
+        return _audit_chunk(spec, plan, sl.start, tf, drawn, tol, *raw)
+
     try:
-        for k, start in enumerate(range(0, n, chunk_size)):
-            rec = done.get(k)
-            if rec is None:
-                sl = slice(start, min(n, start + chunk_size))
-                with warnings.catch_warnings(record=True) as caught:
-                    rec = _audit_chunk(
-                        spec,
-                        loop,
-                        plan,
-                        sl,
-                        tf,
-                        step,
-                        decimate,
-                        x0,
-                        pdraw,
-                        drawn,
-                        tol,
-                        guard,
-                        backend,
-                    )
-                guard = None  # the first simulated chunk only
-                rec["chunk"] = k
-                rec["warnings"] = [_warning_record(w) for w in caught]
-                journal.append(rec)
-            records.append(rec)
-            if bar is not None:
-                bar.update(len(rec["runs"]))
+        records = list(
+            journaled_chunks(
+                journal,
+                n,
+                chunk_size,
+                simulate=sim,
+                analyse=analyse,
+                guard=lambda rounds: CostGuard(limit, "audit", n_runs=n, rounds=rounds, bar=bar),
+                bar=bar,
+                overlap=backend != "numpy",
+                record_warnings=True,
+            )
+        )
     finally:
         if bar is not None:
             bar.close()
     runs_out = [e for r in records for e in r["runs"]]
     env_rows = [row for r in records for row in r["envelopes"]]
     chunk_warnings = [w for r in records for w in r["warnings"]]
-    return runs_out, env_rows, records[-1]["time"], chunk_warnings, len(done)
+    return runs_out, env_rows, records[-1]["time"], chunk_warnings, resumed
 
 
-def _warning_record(w: warnings.WarningMessage) -> list:
-    """Return a warning as a journal keeps it: category name, deprecation or not, text."""
-    return [w.category.__name__, issubclass(w.category, DeprecationWarning), str(w.message)]
-
-
-def _audit_chunk(
-    spec, loop, plan, sl, tf, step, decimate, x0, pdraw, drawn, tol, guard=None, backend=None
-) -> dict:
-    """Simulate and analyse the runs of one chunk (rows `sl`); return its journal record."""
+def _audit_chunk(spec, plan, start, tf, drawn, tol, cpar, simulated) -> dict:
+    """Analyse the simulated runs of one chunk (from run `start`); return its journal record."""
     analyze = ANALYZERS[spec.kind]
-    start = sl.start
-    cx0 = {k: v[sl] for k, v in x0.items()}
-    cpar = {k: v[sl] for k, v in pdraw.items()}
-    res, Y, settle = simulate_chunk(loop, spec, tf, step, decimate, cx0, cpar, tol, guard, backend)
+    res, Y, settle = simulated
     time = res.time
     blk, _, per_run = plan.resolve_params(cpar or None, batch=True, validate=False)
     (own, own_keys), (plant, plant_keys) = _block_params(plan, blk, per_run, spec)
