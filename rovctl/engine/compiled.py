@@ -63,7 +63,6 @@ from __future__ import annotations
 
 import contextlib
 import dataclasses
-import os
 import warnings
 from collections.abc import Sequence
 from concurrent.futures import ThreadPoolExecutor
@@ -90,6 +89,7 @@ from .cost import COMPILE_SECONDS_MAX, COMPILED_PILOT_RUN_STEPS, PilotDone, obvi
 from .evaluation import feedthrough_error
 from .grid import FixedGrid
 from .inputs import ExternalInputs
+from .parallel import cores
 from .plan import LoopPlan
 from .recorder import Recorder
 
@@ -552,11 +552,7 @@ def _devices(jax) -> list:
     devices = list(jax.local_devices())
     if devices[0].platform != "cpu":
         return devices
-    try:
-        cores = len(os.sched_getaffinity(0))
-    except AttributeError:  # not Linux
-        cores = os.cpu_count() or 1
-    return [devices[i % len(devices)] for i in range(cores)]
+    return [devices[i % len(devices)] for i in range(cores())]
 
 
 def _execute(jax, program: Program, X0, P, rest) -> dict:

@@ -52,6 +52,7 @@ from ..core import validation as V
 from ..core.progress import progress_bar
 from ..core.records import jsonable
 from ..core.validation import SimulationError
+from ..engine.parallel import in_order, workers_for
 from ..engine.simulation import simulate
 
 __all__ = [
@@ -156,9 +157,14 @@ def reproduce_observer(
     tol = dict(OBSERVER_TOL if tol is None else tol)
     out = {}
     bar = progress_bar(progress, len(observers), "observer case", "run")
-    for kind in observers:
+
+    def run(kind):
         obs = case_observer(kind)
-        resp = simulate(observer_case_loop(obs), t_final, dt=dt, solver=solver, backend=backend)
+        loop = observer_case_loop(obs)
+        return obs, simulate(loop, t_final, dt=dt, solver=solver, backend=backend)
+
+    runs = in_order(run, observers, workers_for(backend))
+    for kind, (obs, resp) in zip(observers, runs, strict=True):
         if bar is not None:
             bar.update()
         t = resp.time
@@ -302,24 +308,38 @@ def reproduce_output_feedback(
         if str(design).lower() not in CONTROLLERS:
             raise ValueError(f"design must be one of {sorted(CONTROLLERS)}, got {design!r}")
     bar = progress_bar(progress, len(designs) * (1 + len(observers)), "output feedback", "run")
+    jobs = []  # (design, None: state feedback | observer kind)
+    for design in designs:
+        reuse = state_feedback.get(design.upper()) if state_feedback else None
+        if reuse is None or tf != THESIS_T_FINAL or step != THESIS_DT:
+            jobs.append((design, None))
+        jobs += [(design, kind) for kind in observers]
+
+    def run(job):
+        design, kind = job
+        key = design.upper()
+        loop = thesis_loop(key) if kind is None else thesis_output_feedback_loop(key, kind)
+        try:
+            return simulate(loop, tf, dt=step, solver=solver, backend=backend)
+        except SimulationError as exc:
+            if kind is None:
+                raise
+            return exc
+
+    done = dict(zip(jobs, in_order(run, jobs, workers_for(backend)), strict=True))
     for design in designs:
         key = design.upper()
         row = {}
-        reuse = state_feedback.get(key) if state_feedback else None
-        if reuse is not None and tf == THESIS_T_FINAL and step == THESIS_DT:
-            row["state_feedback"] = _criteria(reuse["response"])
+        if (design, None) in done:
+            row["state_feedback"] = _criteria(done[(design, None)])
         else:
-            row["state_feedback"] = _criteria(
-                simulate(thesis_loop(key), tf, dt=step, solver=solver, backend=backend)
-            )
+            row["state_feedback"] = _criteria(state_feedback[key]["response"])
         if bar is not None:
             bar.update()
         for kind in observers:
-            loop = thesis_output_feedback_loop(key, kind)
-            try:
-                resp = simulate(loop, tf, dt=step, solver=solver, backend=backend)
-            except SimulationError as exc:
-                row[kind] = {"diverged_at": exc.time, "error": str(exc)}
+            resp = done[(design, kind)]
+            if isinstance(resp, SimulationError):
+                row[kind] = {"diverged_at": resp.time, "error": str(resp)}
             else:
                 row[kind] = _criteria(resp)
             if bar is not None:

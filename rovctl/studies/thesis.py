@@ -17,6 +17,7 @@ from ..blocks.controllers.ntsmc import CONTROLLERS
 from ..core import validation as V
 from ..core.progress import progress_bar
 from ..core.records import AliasDict
+from ..engine.parallel import in_order, workers_for
 from ..engine.simulation import simulate
 
 __all__ = [
@@ -91,9 +92,14 @@ def reproduce_table_5_1(
         if str(name).lower() not in CONTROLLERS:
             raise ValueError(f"design must be one of {list(DESIGNS)}, got {name!r}")
     bar = progress_bar(progress, len(designs), "Table 5.1", "run")
-    for name in designs:
+
+    def run(name):
+        return simulate(
+            thesis_loop(name.upper()), THESIS_T_FINAL, dt=dt, solver=solver, backend=backend
+        )
+
+    for name, resp in zip(designs, in_order(run, designs, workers_for(backend)), strict=True):
         key = name.upper()
-        resp = simulate(thesis_loop(key), THESIS_T_FINAL, dt=dt, solver=solver, backend=backend)
         if bar is not None:
             bar.update()
         perf = performance(resp)
