@@ -96,7 +96,7 @@ def test_audit_controller_structure_and_json():
     [
         (dict(runs=0), "n_runs"),
         (dict(seed=-1), "seed"),
-        (dict(ranges={"x": (2.0, 1.0)}), "low 2 > high 1"),
+        (dict(ranges={"x": (2.0, 1.0)}), "low = 2 > high = 1"),
         (dict(ranges={"nope": (0.0, 1.0)}), "unknown key"),
         (dict(tol=0.0), "tol"),
         (dict(tol={"zz": 1.0}), "tol"),
@@ -154,7 +154,7 @@ def test_cli_audit_json_and_plots(capsys, tmp_path):
     [
         (["audit", "sig-half", "--runs", "0", "--seed", "1"], "n_runs must be"),
         (["audit", "sig-half", "--runs", "2", "--seed", "-1"], "seed must be"),
-        (["audit", "sig-half", "--runs", "2", "--seed", "1", "--range", "x=3:1"], "low 3"),
+        (["audit", "sig-half", "--runs", "2", "--seed", "1", "--range", "x=3:1"], "low = 3"),
         (["audit", "sig-half", "--runs", "2", "--seed", "1", "--range", "x3"], "NAME=LOW"),
         (["audit", "sig-half", "--runs", "2", "--seed", "1", "--tol", "0"], "tol"),
         (["audit", "pid", "--runs", "2", "--seed", "1"], "invalid choice"),

@@ -150,6 +150,53 @@ def finite(name: str, value) -> float:
     return v
 
 
+def range_pair(name: str, spec, *, strict: bool = False) -> tuple[float, float]:
+    """Return a range ``(low, high)`` as floats: a pair of finite numbers, low <= high.
+
+    The one rule of every range rovctl takes (the audits' draws, a sweep's random
+    entries, the tuning's search ranges).
+
+    Parameters
+    ----------
+    name : str
+        How the message names the range, e.g. ``"ranges['plant_theta']"``.
+    spec : sequence of 2 numbers
+        The range.
+    strict : bool, default False
+        Require low < high (a search range of positive width).
+
+    Returns
+    -------
+    tuple of 2 floats
+
+    Raises
+    ------
+    ValueError
+        For a `spec` that is not a pair, a non-finite bound, or low > high (low >= high
+        with `strict`).
+    TypeError
+        For a bound that is not a number.
+
+    Examples
+    --------
+    >>> range_pair("ranges['a']", (0, 2))
+    (0.0, 2.0)
+    """
+    try:
+        lo, hi = spec
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be a pair (low, high), got {spec!r}") from None
+    lo = finite(f"{name} low", lo)
+    hi = finite(f"{name} high", hi)
+    if (lo >= hi) if strict else (lo > hi):
+        rel = ">=" if strict else ">"
+        raise ValueError(
+            f"{name}: low = {lo:g} {rel} high = {hi:g}; give a range (low, high) with low "
+            f"{'<' if strict else '<='} high"
+        )
+    return lo, hi
+
+
 def positive(name: str, value, *, strict: bool = True) -> float:
     """Check ``value > 0`` (``>= 0`` with ``strict=False``)."""
     v = finite(name, value)

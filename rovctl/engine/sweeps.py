@@ -251,11 +251,7 @@ def _parse_vary(vary):
                 raise ValueError(
                     f"vary[{name!r}]: a tuple means a uniform draw (low, high), got {spec!r}"
                 )
-            low = V.finite(f"vary[{name!r}] low", spec[0])
-            high = V.finite(f"vary[{name!r}] high", spec[1])
-            if low > high:
-                raise ValueError(f"vary[{name!r}]: low = {low:g} > high = {high:g}")
-            rand.append((name, (low, high)))
+            rand.append((name, V.range_pair(f"vary[{name!r}]", spec)))
         else:
             if np.size(spec) == 0:
                 raise ValueError(f"vary[{name!r}]: the grid is empty")

@@ -90,14 +90,7 @@ def check_ranges(ranges: Mapping) -> dict[str, tuple[float, float]]:
         raise TypeError(f"ranges must be a dict of NAME: (low, high), got {ranges!r}")
     out = {}
     for key, rng in ranges.items():
-        try:
-            lo, hi = rng
-        except (TypeError, ValueError):
-            raise ValueError(f"ranges[{key!r}] must be a pair (low, high), got {rng!r}") from None
-        lo = V.finite(f"ranges[{key!r}] low", lo)
-        hi = V.finite(f"ranges[{key!r}] high", hi)
-        if lo > hi:
-            raise ValueError(f"ranges[{key!r}]: low {lo:g} > high {hi:g}")
+        lo, hi = V.range_pair(f"ranges[{key!r}]", rng)
         out[str(key)] = (lo, hi)
     return out
 

@@ -352,22 +352,6 @@ def default_value(plan, key: str) -> float | None:
     return None
 
 
-def _pair(what: str, name: str, spec, *, strict: bool) -> tuple[float, float]:
-    try:
-        lo, hi = spec
-    except (TypeError, ValueError):
-        raise ValueError(f"{what}[{name!r}] must be a pair (low, high), got {spec!r}") from None
-    lo = V.finite(f"{what}[{name!r}] low", lo)
-    hi = V.finite(f"{what}[{name!r}] high", hi)
-    if (lo >= hi) if strict else (lo > hi):
-        rel = ">=" if strict else ">"
-        raise ValueError(
-            f"{what}[{name!r}]: low = {lo:g} {rel} high = {hi:g}; give a range (low, high) "
-            f"with low {'<' if strict else '<='} high"
-        )
-    return lo, hi
-
-
 def check_vary(plan, vary) -> dict[str, tuple[float, float]]:
     """Return the checked search ranges ``{name: (low, high)}``, low < high."""
     if not isinstance(vary, Mapping):
@@ -387,7 +371,7 @@ def check_vary(plan, vary) -> dict[str, tuple[float, float]]:
                 f"vary: {name!r} is an initial state, not a gain; initial states are "
                 "scenarios (ranges=...)"
             )
-        lo, hi = _pair("vary", name, spec, strict=True)
+        lo, hi = V.range_pair(f"vary[{name!r}]", spec, strict=True)
         check_param(plan, name, [lo, hi], "vary")
         out[name] = (lo, hi)
     return out
@@ -418,7 +402,7 @@ def _check_ranges(plan, ranges, vary) -> dict[str, tuple[float, float]]:
             raise TypeError(f"ranges: keys must be state or parameter names, got {name!r}")
         if name in vary:
             raise ValueError(f"ranges: {name!r} is also tuned (vary); give it in one of them")
-        lo, hi = _pair("ranges", name, spec, strict=False)
+        lo, hi = V.range_pair(f"ranges[{name!r}]", spec)
         if name not in plan.state_labels:
             try:
                 with warnings.catch_warnings():
