@@ -5,7 +5,8 @@ that the child can deadlock). The suite's workers fork process pools (sweeps, tu
 the worker-kill tests), so the checks that load JAX, ``tests/isolated/compiled_checks.py``
 (the compiled engine against the NumPy engine to 1e-9 on every design's loop, the
 observers, a user's block, every solver, non-finite runs, the digital study's sampled
-loops and one with every hardware block, callable inputs, rates, the refusals) and
+loops and one with every hardware block, callable inputs, blocks of time alone tabulated
+on the host, rates, the refusals) and
 ``tests/isolated/backend_checks.py`` (the default backend 'auto', ``simulate`` compiled,
 the cost guard on the compiled path), run here in fresh ``python -m pytest`` processes
 instead, one per file (each its own xdist group, so the two run on both workers), each

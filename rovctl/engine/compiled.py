@@ -49,12 +49,20 @@ the forward difference of :mod:`rovctl.engine.replay`, computed with the kept si
 after the loop; the values at a settling sample (``at_settle=``) are captured in the loop
 by the recorder's rule.
 
+**Blocks of time alone.** A subsystem with no inputs and no states that does not
+compile (a :func:`rovctl.blocks.vehicles.vehicle_reference` of a Python trajectory, a
+user's ``control.nlsys`` of t) is tabulated on the host like a callable input, at the
+same times, and read from its table, an input of the program
+(:mod:`rovctl.engine.compiled_tables`); a parameter of it that varies per run is
+refused (:class:`CompileError` naming the block and the parameter).
+
 **What compiles.** A loop whose subsystems are all rovctl
-:class:`~rovctl.blocks.block.Block` objects (a user's own ``Block`` with kernels too), or
-discretized systems of such blocks, with external inputs that are numbers, arrays on the
-grid or callables of t. A plain ``control.nlsys`` (its functions call NumPy), alone or
-inside a discretized system, or a kernel that branches on values or calls ``float()``
-cannot: ``backend='jax'`` raises :class:`CompileError` naming the block and why,
+:class:`~rovctl.blocks.block.Block` objects (a user's own ``Block`` with kernels too),
+systems of time alone, or discretized systems of such, with external inputs that are
+numbers, arrays on the grid or callables of t. A plain ``control.nlsys`` with inputs or
+states (its functions call NumPy), alone or inside a discretized system, or a kernel of
+a block with inputs or states that branches on values or calls ``float()`` cannot:
+``backend='jax'`` raises :class:`CompileError` naming the block and why,
 ``backend='auto'`` runs the NumPy engine with one
 :class:`rovctl.core.BackendFallbackWarning`.
 """
@@ -86,6 +94,7 @@ from .compiled_sampled import (
     sequence_tables,
     sequences_of,
 )
+from .compiled_tables import loop_tables, refuse_per_run, tabulated, time_only
 from .cost import COMPILE_SECONDS_MAX, COMPILED_PILOT_RUN_STEPS, PilotDone, obviously_short
 from .evaluation import feedthrough_error
 from .grid import FixedGrid
@@ -163,7 +172,7 @@ def compile_obstacle(
     if plan.dt:
         return sampled_obstacle(plan)
     for part in plan.parts:
-        if not part.block:
+        if not part.block and not time_only(part.system):
             return not_a_block(part.name, part.system)
     return None
 
@@ -480,6 +489,12 @@ def run_compiled(
     grid = st.grid
     rec = Recorder.of(plan, st, n, rates=rates, at_settle=at_settle, series=False)
     flat = flatten(plan, blk_params, per_run)
+    tabbed = tabulated(jax, plan, flat)
+    refuse_per_run(tabbed, flat.per_run, CompileError)
+    Gt, St, H = loop_tables(plan, flat, tabbed, grid, st.tableau)
+    # the tables carry the tabulated blocks' parameters: not in the program's layout
+    flat = flat._replace(params=[{} if i in tabbed else p for i, p in enumerate(flat.params)])
+    tabs = tuple(tabbed)
     layout = param_layout(flat.params, flat.per_run)
     inputs = _input_layout(ext)
     seqs = sequences_of(plan, flat)
@@ -497,8 +512,9 @@ def run_compiled(
         tuple(rates),
         tuple((s, tuple(v)) for s, v in (at_settle or {}).items()),
         tuple(map(id, seqs)),
+        tabs,
     )
-    build = lambda: build_program(jax, plan, rec, st, layout, inputs, flat, seqs)  # noqa: E731
+    build = lambda: build_program(jax, plan, rec, st, layout, inputs, flat, seqs, tabs)  # noqa: E731
     program = _program(plan, key, build)
     P = param_values(flat.params, layout, n)
     tol = np.array([tol for _, _, tol in rec.settle], dtype=float)
@@ -507,7 +523,8 @@ def run_compiled(
     U = np.array(on_grid, dtype=float).reshape(len(on_grid), grid.n_points)
     T = grid.array() if on_grid else np.zeros(0)
     G, S = callable_tables(ext, grid, st.tableau, continuous=not plan.dt)
-    rest = (tol, consts, U, T, G, S, sequence_tables(seqs, grid.t_bound))
+    G, S = _rows_after(G, Gt), _rows_after(S, St)
+    rest = (tol, consts, U, T, G, S, sequence_tables(seqs, grid.t_bound), H)
     try:
         out = _execute(jax, program, np.asarray(X0, dtype=float), P, rest)
     except CompileError as exc:
@@ -536,6 +553,13 @@ def run_compiled(
     X = np.transpose(out["states"], (2, 1, 0))  # (n_time, nstates, n) -> (n, nstates, n_time)
     bad = time[None, :] >= np.where(rec.finite, np.inf, rec.nonfinite_time)[:, None]
     return (*done, np.where(bad[:, None, :], np.nan, X))
+
+
+def _rows_after(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Return the rows of `b` after those of `a` (either may have none, of any shape)."""
+    if not len(b):
+        return a
+    return b if not len(a) else np.concatenate([a, b])
 
 
 MIN_RUNS_PER_CHUNK = 8

@@ -19,6 +19,7 @@ from .compiled_sampled import (
     discretized_kernels,
     sequence_namespace,
 )
+from .compiled_tables import PASSTHROUGH, sample_reader, wired
 from .evaluation import evaluator
 from .inputs import grid_value
 from .replay import RATE_STEP, rate_point
@@ -74,7 +75,7 @@ class Program:
         return self.fn(*args)
 
 
-def build_program(jax, plan, rec, st, layout, inputs, flat, seqs):
+def build_program(jax, plan, rec, st, layout, inputs, flat, seqs, tabbed=()):
     """Return the jitted program of a plan for one static layout.
 
     One loop over the grid points ``k = 0 .. n_points - 1``. A continuous-time loop: at
@@ -88,6 +89,11 @@ def build_program(jax, plan, rec, st, layout, inputs, flat, seqs):
     discretized one's substeps, :mod:`rovctl.engine.compiled_sampled`), the kept signals
     stored as they are computed. Then, for both, the finiteness check and the sample's
     contribution to the metrics (a dead run's metrics are NaN whenever it died).
+
+    The subsystems of time alone in `tabbed` (indices in ``flat.params``,
+    :mod:`rovctl.engine.compiled_tables`) read their outputs from the host's tables: the
+    loop's own as extra rows of ``G`` and ``S`` after the callable inputs', a discretized
+    system's from its table in ``H``.
     """
     jnp = jax.numpy
     base = jax_namespace()
@@ -101,7 +107,16 @@ def build_program(jax, plan, rec, st, layout, inputs, flat, seqs):
         return tuple(_named(system.name, k) for k in block_kernels(system))
 
     kernels = [named(part.system) if part.block else None for part in plan.parts]
-    inner = {i: [named(q.system) for q in ip.parts] for i, (_, ip) in flat.inner.items()}
+    top = [i for i in tabbed if i < len(plan.parts)]
+    for i in top:
+        kernels[i] = PASSTHROUGH
+    eplan = wired(plan, top, len(inputs))
+    ntab = sum(plan.parts[i].system.noutputs for i in top)
+    inner, iwired = {}, {}
+    for i, (start, ip) in flat.inner.items():
+        mine = [j for j in range(len(ip.parts)) if start + j in tabbed]
+        inner[i] = [PASSTHROUGH if j in mine else named(q.system) for j, q in enumerate(ip.parts)]
+        iwired[i] = (wired(ip, mine, ip.ne), bool(mine))
     keep = st.keep is not None
     d = st.decimate
     nt = (npts - 1) // d + 1
@@ -114,7 +129,7 @@ def build_program(jax, plan, rec, st, layout, inputs, flat, seqs):
     on_grid = [i for i, kind in enumerate(inputs) if kind == "grid"]
     funs = [i for i, kind in enumerate(inputs) if kind == "fun"]
 
-    def program(X0, P, tol, consts, U, T, G, S, tables):
+    def program(X0, P, tol, consts, U, T, G, S, tables, H):
         with LOCK:
             _TRACES[0] += 1
         n = X0.shape[1]
@@ -134,9 +149,12 @@ def build_program(jax, plan, rec, st, layout, inputs, flat, seqs):
             return jnp.stack([jnp.broadcast_to(v, (n,)) for v in values])
 
         ks = list(kernels)
+        tabs = iter(H)
         for i, (start, ip) in flat.inner.items():
             own = params[start : start + len(ip.parts)]
-            ks[i] = discretized_kernels(jax, plan.parts[i], ip, inner[i], own, m, rows)
+            ipl, mine = iwired[i]
+            extra = sample_reader(jnp, next(tabs), grid) if mine else None
+            ks[i] = discretized_kernels(jax, plan.parts[i], ipl, inner[i], own, m, rows, extra)
         found = []  # per checked output: the runs where it changed (the plan's check)
 
         def checker(t, i, check, old, new):
@@ -145,7 +163,7 @@ def build_program(jax, plan, rec, st, layout, inputs, flat, seqs):
                 found.append(jnp.broadcast_to(~((a == b) | ((a != a) & (b != b))), (n,)))
 
         rhs, outputs = evaluator(
-            plan, ks, params[: len(plan.parts)], m, None, checker if checks else None
+            eplan, ks, params[: len(plan.parts)], m, None, checker if checks else None
         )
         both = rhs.with_outputs
 
@@ -160,6 +178,8 @@ def build_program(jax, plan, rec, st, layout, inputs, flat, seqs):
                     E.append(G[j, k] if stage is None else S[j, k, stage])
                 else:
                     E.append(consts[i])
+            for r in range(len(funs), len(funs) + ntab):  # the tabulated blocks' outputs
+                E.append(G[r, k] if stage is None else S[r, k, stage])
             return E
 
         def measure(c, k, t, Y, E, ok):

@@ -30,10 +30,11 @@ from typing import NamedTuple
 import numpy as np
 
 from ..core import validation as V
+from .compiled_tables import stage_times, time_only
 from .discrete import Discretized
 from .evaluation import combination, evaluator
 from .plan import LoopPlan, loop_plan
-from .solvers import rk_step_values, stage_time
+from .solvers import rk_step_values
 
 __all__ = [
     "PER_RUN",
@@ -125,7 +126,8 @@ def sampled_obstacle(plan: LoopPlan) -> str | None:
     """Return why a discrete-time loop cannot run compiled, or None.
 
     Every subsystem must be a rovctl Block (a discrete one: a delay, a rate limiter, the
-    noise) or a discretized system whose continuous system's parts all are.
+    noise) or a discretized system whose continuous system's parts all are, or a system
+    of time alone (:func:`rovctl.engine.compiled_tables.time_only`: tabulated on the host).
 
     Parameters
     ----------
@@ -142,11 +144,11 @@ def sampled_obstacle(plan: LoopPlan) -> str | None:
         if isinstance(sub, Discretized):
             inner = loop_plan(sub.sampling.system)
             for q in inner.parts:
-                if not q.block:
+                if not q.block and not time_only(q.system):
                     return not_a_block(q.name, q.system, part.name)
             if inner.order is None:
                 return f"the signals inside {part.name!r} form an algebraic loop {inner.cycle}"
-        elif not part.block:
+        elif not part.block and not time_only(sub):
             return not_a_block(part.name, sub)
     return None
 
@@ -208,7 +210,9 @@ def flatten(plan: LoopPlan, blk_params: list[dict], per_run) -> Flat:
     return Flat(params, runs, inner)
 
 
-def discretized_kernels(jax, part, iplan: LoopPlan, kernels, iparams, m, rows) -> tuple:
+def discretized_kernels(
+    jax, part, iplan: LoopPlan, kernels, iparams, m, rows, extra=None
+) -> tuple:
     """Return the traced kernels ``(output, update, None)`` of a discretized subsystem.
 
     The output is the continuous plan's outputs at the sample; the update the substeps of
@@ -231,6 +235,10 @@ def discretized_kernels(jax, part, iplan: LoopPlan, kernels, iparams, m, rows) -
         The compiled namespace.
     rows : callable
         Stacks a list of signals into an array ``(count, n_runs)``.
+    extra : callable, optional
+        ``extra(t, i, j) -> list``: values appended to the inputs at stage ``j`` of
+        substep ``i`` after sample ``t`` (the tabulated outputs of inner blocks of time
+        alone, :func:`rovctl.engine.compiled_tables.sample_reader`).
 
     Returns
     -------
@@ -241,19 +249,22 @@ def discretized_kernels(jax, part, iplan: LoopPlan, kernels, iparams, m, rows) -
     rhs, outputs = evaluator(iplan, kernels, iparams, m, None)
     getters = [combination(terms) for terms in iplan.outputs]
     tableau, h, steps = sampling.tableau, sampling.h, sampling.substeps
+    more = extra if extra is not None else (lambda t, i, j: [])
 
     def output(t, x, u, p, mm):
-        E = list(u)
+        E = list(u) + more(t, 0, 0)
         Y = outputs(t, list(x), E)
         return [g(Y, E) for g in getters]
 
     def update(t, x, u, p, mm):
         E = list(u)
 
-        def f(tt, yy):
-            return rows(rhs(tt, list(yy), E))
-
         def substep(i, y):
+            stages = iter(range(tableau.n_stages))  # the substep's stages, in order
+
+            def f(tt, yy):
+                return rows(rhs(tt, list(yy), E + more(t, i, next(stages))))
+
             t0 = t + i * h
             return rk_step_values(f, t0, t + (i + 1) * h, y, f(t0, y), tableau)
 
@@ -329,14 +340,11 @@ def callable_tables(ext, grid, tableau, continuous: bool) -> tuple:
     S = np.zeros((len(funs), npts if funs and continuous else 0, ns))
     if not funs:
         return G, S
-    for k in range(npts):
-        t = grid.time(k)
-        vals = ext.at(t)
+    tg, ts = stage_times(grid, tableau, continuous)
+    for k, t in enumerate(tg):
+        vals = ext.at(float(t))
         G[:, k] = [vals[i] for i in funs]
-        if continuous and k:
-            t_old = grid.time(k - 1)
-            h = t - t_old
-            for j, (_, _, c) in enumerate(tableau.stages):
-                vals = ext.at(stage_time(t_old, t, h, c))
-                S[:, k - 1, j] = [vals[i] for i in funs]
+    for (k, j), t in np.ndenumerate(ts[: npts - 1]):
+        vals = ext.at(float(t))
+        S[:, k, j] = [vals[i] for i in funs]
     return G, S

@@ -363,10 +363,12 @@ def reproduce_bluerov2(
         Progress bar on stderr (default: when stderr is a terminal).
     backend : {'numpy', 'jax', 'auto'} or None, default 'numpy'
         The engine of the runs (:func:`rovctl.simulate_batch`'s `backend`; None: the
-        configured default). NumPy by default: the helix's and the lawnmower's references
-        are Python functions of t, which do not compile (``'auto'`` would trace every
-        loop before falling back), and the 6-DOF program takes 15-40 s to compile, more
-        than its runs cost (:func:`rovctl.studies.vehicle_audit` measures it).
+        configured default). NumPy by default, as measured (docs/vehicles.rst): the
+        helix's and the lawnmower's references compile (tabulated on the host,
+        :mod:`rovctl.engine.compiled_tables`) and so does the thrusters' lag, but the
+        allocation does not -- :class:`~rovctl.blocks.ThrusterAllocation`'s
+        box-constrained least squares is SciPy's BVLS -- so ``'jax'`` raises naming block
+        ``'allocator'`` and ``'auto'`` runs NumPy with one warning per loop.
 
     Returns
     -------

@@ -401,6 +401,120 @@ def test_rates_and_values_at_settling_equal_numpy(quiet):
         assert err <= 2.0 * dy / rovctl.engine.replay.RATE_STEP + RTOL * scale, (y, err, dy)
 
 
+# --- blocks of time alone that call NumPy: tabulated on the host ------------------------------
+
+
+def _lag(name="lag"):
+    """x' = -2 x + r + d, a Block written against m (it compiles)."""
+    return Block(
+        lambda t, x, u, p, m: [-2.0 * x[0] + u[0] + u[1]],
+        None,
+        params={},
+        inputs=["r", "d"],
+        outputs=["x"],
+        states=["x"],
+        name=name,
+        initial_state=[0.5],
+    )
+
+
+def _numpy_signals(dt=None):
+    """A rovctl reference of np.sin (a Block that does not trace) and a user's nlsys d(t).
+
+    d(t) = a wave(t), both parameters of the nlsys (a number and a function of t).
+    """
+    ref = rovctl.blocks.reference(
+        lambda t: np.sin(3.0 * t) + 0.5 * np.cos(7.0 * t), outputs=["r", "rd", "rdd"]
+    )
+    dist = ct.nlsys(
+        None,
+        lambda t, x, u, p: [p["a"] * p["wave"](t)],
+        inputs=0,
+        outputs=["d"],
+        params={"a": 0.2, "wave": lambda t: np.sin(11.0 * t)},
+        name="dist",
+        **({} if dt is None else {"dt": dt}),
+    )
+    return ref, dist
+
+
+def _time_only_loop():
+    ref, dist = _numpy_signals()
+    return ct.interconnect([_lag(), ref, dist], inplist=[], outlist=["lag.x", "r", "d"])
+
+
+@pytest.mark.parametrize("solver", ["ode2", "ode3", "ode4", "ode5", Ralston])
+def test_blocks_of_time_alone_are_read_at_every_stage_time(solver):
+    # the NumPy reference and disturbance, tabulated at the grid points and every stage
+    loop = _time_only_loop()
+    from rovctl.engine.compiled_sampled import flatten
+    from rovctl.engine.compiled_tables import tabulated
+
+    plan = rovctl.engine.plan.loop_plan(loop)
+    flat = flatten(plan, [dict(p.params) for p in plan.parts], [])
+    assert [p.name for p in tabulated(jax, plan, flat).values()] == ["reference", "dist"]
+    kw = dict(x0={"lag_x": [0.5, -1.0]}, solver=solver, dt=0.01, settling={"lag.x": 0.05})
+    _both(loop, 0.3, **kw)
+
+
+def test_a_time_only_block_that_traces_is_not_tabulated():
+    from rovctl.engine.compiled_sampled import flatten
+    from rovctl.engine.compiled_tables import tabulated
+
+    plan = rovctl.engine.plan.loop_plan(LOOPS["ntsmc1"])  # thesis_reference: against m
+    flat = flatten(plan, [dict(p.params) for p in plan.parts], [])
+    assert tabulated(jax, plan, flat) == {}
+
+
+def test_a_sampled_loop_with_blocks_of_time_alone():
+    # inside the discretized world (RK4, 2 substeps: every substep's stages) and one of
+    # the sampled loop's own subsystems (read at the samples)
+    ref, _ = _numpy_signals()
+    _, dist = _numpy_signals(dt=0.02)
+    world = ct.interconnect(
+        [_lag(), ref],
+        inplist=["lag.d"],
+        inputs=["d"],
+        outlist=["lag.x", "reference.r"],
+        outputs=["x", "r"],
+    )
+    world = rovctl.discretize(world, 0.02, method="ode4", substeps=2, name="world")
+    loop = ct.interconnect([world, dist], inplist=[], outlist=["x", "r", "d"], name="held")
+    _both(loop, 0.4, x0={"world_lag_x": [0.5, -1.0]})
+
+
+def test_time_only_parameters_one_per_batch():
+    loop = _time_only_loop()
+    x0 = {"lag_x": [0.5, -1.0]}
+    _both(loop, 0.2, x0=x0)
+    before = compiled.trace_count()
+    # another amplitude, another function of t: another table, the same program
+    _both(loop, 0.2, x0=x0, params={"dist.a": 0.7, "dist.wave": lambda t: np.cos(5.0 * t)})
+    assert compiled.trace_count() == before
+    per_run = {"dist.a": np.array([0.1, 0.3])}  # a table per run: refused, named
+    why = r"system 'dist' has no inputs and no states .* parameter 'a' varies per run"
+    with pytest.raises(rovctl.engine.compiled.CompileError, match=why):
+        rovctl.simulate_batch(loop, 0.2, x0=x0, params=per_run, backend="jax")
+    with pytest.warns(BackendFallbackWarning, match=why) as rec:
+        got = rovctl.simulate_batch(loop, 0.2, x0=x0, params=per_run, backend="auto")
+    assert len(rec) == 1
+    _assert_same(got, rovctl.simulate_batch(loop, 0.2, x0=x0, params=per_run, backend="numpy"))
+
+
+def test_a_block_with_an_input_that_calls_numpy_still_does_not_compile():
+    ref, _ = _numpy_signals()
+    shaper = ct.nlsys(
+        None, lambda t, x, u, p: [np.tanh(u[0])], inputs=["r"], outputs=["d"], name="shaper"
+    )
+    loop = ct.interconnect([_lag(), ref, shaper], inplist=[], outlist=["lag.x"])
+    name = r"system 'shaper' is a NonlinearIOSystem"
+    with pytest.raises(rovctl.engine.compiled.CompileError, match=name):
+        rovctl.simulate_batch(loop, 0.1, backend="jax")
+    with pytest.warns(BackendFallbackWarning, match=name) as rec:
+        rovctl.simulate_batch(loop, 0.1, backend="auto")
+    assert len(rec) == 1
+
+
 def _hidden_feedthrough():
     """A sampled block whose output z reads v only past 1.05e7, where no probe lands."""
     inner = Block(
@@ -470,6 +584,16 @@ def test_vehicle_loop_compiles_and_equals_numpy():
     want = rovctl.simulate_batch(loop, 0.2, **opts)
     got = rovctl.simulate_batch(loop, 0.2, backend="jax", **opts)
     _assert_same(got, want)
+
+
+def test_the_thruster_lag_compiles_and_saturates_as_in_numpy():
+    # commands beyond the box (-10, 20) N: the clipped first-order lag of both engines
+    from rovctl.blocks.vehicles import thruster_lag
+
+    lag = thruster_lag(0.05, n=2, f_min=-10.0, f_max=20.0)
+    got, _ = _both(lag, 0.2, x0={"f1": [0.0, 5.0]}, inputs=lambda t: [30 * np.sin(20 * t), -15])
+    assert got.signal("f2").min() < -9.0  # driven to the lower limit (-10 N), not -15 N
+    assert got.signal("f2").min() > -10.0
 
 
 def _gpus() -> list:

@@ -337,7 +337,7 @@ def _indexed(pattern: str, n: int) -> list[str]:
 
 def _clip(v, lo, hi, m):
     """Return ``v`` clipped to ``[lo, hi]`` for backend ``m``."""
-    return min(max(v, lo), hi) if m is SCALAR else np.clip(v, lo, hi)
+    return min(max(v, lo), hi) if m is SCALAR else m.clip(v, lo, hi)
 
 
 def _validate_lag(p) -> None:
