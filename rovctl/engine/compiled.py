@@ -94,7 +94,13 @@ from .compiled_sampled import (
     sequence_tables,
     sequences_of,
 )
-from .compiled_tables import loop_tables, refuse_per_run, tabulated, time_only
+from .compiled_tables import (
+    check_table_memory,
+    loop_tables,
+    refuse_per_run,
+    tabulated,
+    time_only,
+)
 from .cost import COMPILE_SECONDS_MAX, COMPILED_PILOT_RUN_STEPS, PilotDone, obviously_short
 from .evaluation import feedthrough_error
 from .grid import FixedGrid
@@ -491,6 +497,10 @@ def run_compiled(
     flat = flatten(plan, blk_params, per_run)
     tabbed = tabulated(jax, plan, flat)
     refuse_per_run(tabbed, flat.per_run, CompileError)
+    try:
+        check_table_memory(plan, flat, tabbed, grid, st.tableau)
+    except ValueError as exc:  # the NumPy engine needs no table: 'auto' falls back
+        raise CompileError(str(exc)) from None
     Gt, St, H = loop_tables(plan, flat, tabbed, grid, st.tableau)
     # the tables carry the tabulated blocks' parameters: not in the program's layout
     flat = flat._replace(params=[{} if i in tabbed else p for i, p in enumerate(flat.params)])

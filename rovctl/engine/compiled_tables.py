@@ -31,7 +31,10 @@ substep's first stage).
 floats for a continuous loop (a 20 s run at 1 ms by RK4 of the thesis's 3-output
 reference: 20001 x 4 x 3 x 8 B = 1.9 MB); ``n_points x substeps x n_stages x n_outputs``
 inside a discretized system (the BlueROV2 study's 18-output reference, 60 s at 50 Hz, two
-RK4 substeps: 3001 x 2 x 4 x 18 x 8 B = 3.5 MB).
+RK4 substeps: 3001 x 2 x 4 x 18 x 8 B = 3.5 MB). Tables that would not fit are refused
+before they are made (:func:`check_table_memory`), a
+:class:`~rovctl.engine.compiled_program.CompileError` naming the blocks, the horizon and
+the step (``'auto'``: the NumPy engine, which needs no table).
 
 **Parameters.** The block's parameters are those of the batch, fixed when the table is
 made: another value of a number (or another trajectory in a new loop of the same blocks)
@@ -54,10 +57,12 @@ import numpy as np
 from ..core import validation as V
 from ..core.backend import SCALAR, jax_namespace
 from .evaluation import EXT, Source, scalar_kernels
+from .settings import check_memory
 from .solvers import stage_time
 
 __all__ = [
     "PASSTHROUGH",
+    "check_table_memory",
     "loop_tables",
     "refuse_per_run",
     "sample_reader",
@@ -374,6 +379,37 @@ def loop_tables(plan, flat, found: dict, grid, tableau) -> tuple:
             times = substep_times(grid, plan.parts[i].system.sampling)
             H.append(time_tables(inner, flat.params, times))
     return G, S, tuple(H)
+
+
+def check_table_memory(plan, flat, found: dict, grid, tableau) -> None:
+    """Refuse, before they are made, tables that would not fit in memory.
+
+    Parameters
+    ----------
+    plan, flat, found, grid, tableau
+        As :func:`loop_tables` takes them.
+
+    Raises
+    ------
+    ValueError
+        :func:`rovctl.engine.settings.check_memory`'s, naming the blocks, the horizon
+        and the step.
+    """
+    if not found:
+        return
+    top = sum(p.system.noutputs for i, p in found.items() if i < len(plan.parts))
+    floats = top * grid.n_points * (1 if plan.dt else tableau.n_stages)
+    for i, (start, iplan) in flat.inner.items():
+        ny = sum(q.system.noutputs for j, q in enumerate(iplan.parts) if start + j in found)
+        sampling = plan.parts[i].system.sampling
+        floats += ny * grid.n_points * sampling.substeps * sampling.tableau.n_stages
+    names = ", ".join(repr(p.name) for p in found.values())
+    check_memory(
+        8.0 * floats,
+        f"the tables of {names} (tabulated on the host for the compiled engine)",
+        t_final=grid.t_bound - grid.t0,
+        dt=grid.dt,
+    )
 
 
 def sample_reader(jnp, table, grid):

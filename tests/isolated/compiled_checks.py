@@ -501,6 +501,15 @@ def test_time_only_parameters_one_per_batch():
     _assert_same(got, rovctl.simulate_batch(loop, 0.2, x0=x0, params=per_run, backend="numpy"))
 
 
+def test_tables_that_would_not_fit_are_refused_before_they_are_made(monkeypatch):
+    # 400 s at 1 ms by RK4: 4 outputs x 400001 points x 4 stages x 8 B = 51 MB > 0.8 x 50 MiB
+    monkeypatch.setattr(rovctl.engine.settings, "available_memory", lambda: 50 * 2**20)
+    loop, kw = _time_only_loop(), dict(dt=1e-3, metrics_only=True, errors=("lag.x",))
+    why = r"t_final = 400 s with dt = 0.001 s .* the tables of 'reference', 'dist'"
+    with pytest.raises(rovctl.engine.compiled.CompileError, match=why):
+        rovctl.simulate_batch(loop, 400.0, backend="jax", **kw)
+
+
 def test_a_block_with_an_input_that_calls_numpy_still_does_not_compile():
     ref, _ = _numpy_signals()
     shaper = ct.nlsys(
