@@ -37,19 +37,21 @@ before they are made (:func:`check_table_memory`), a
 the step (``'auto'``: the NumPy engine, which needs no table).
 
 **Parameters.** The block's parameters are those of the batch, fixed when the table is
-made: another value of a number (or another trajectory in a new loop of the same blocks)
-makes another table, not another program -- the table is an input, and the block's own
-parameters are not part of the program's layout. A parameter that varies per run would
-need a table per run (the memory above times ``n_runs``: 1000 runs of the thesis loop,
-1.9 GB), so it is refused (:func:`refuse_per_run`) with a
-:class:`~rovctl.engine.compiled_program.CompileError` naming the block and the parameter;
-``backend='auto'`` then runs the NumPy engine with one warning.
+made: another value of a number, or another function of t given as a parameter, makes
+another table, not another program -- the table is an input, and the block's own
+parameters are not part of the program's layout. (A new loop object, with a new
+reference block, is a new plan and compiles a program of its own.) A parameter that
+varies per run would need a table per run (the memory above times ``n_runs``: 1000 runs
+of the thesis loop, 1.9 GB), so it is refused (:func:`refuse_per_run`) with a
+:class:`~rovctl.engine.compiled_program.CompileError` naming the block and the
+parameter; ``backend='auto'`` then runs the NumPy engine with one warning.
 """
 
 from __future__ import annotations
 
 import copy
 import dataclasses
+import threading
 import weakref
 
 import numpy as np
@@ -99,6 +101,7 @@ def time_only(system) -> bool:
 
 
 _TRACEABLE: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+_TRACEABLE_LOCK = threading.Lock()  # batches may run from several threads
 
 
 def traceable(jax, block, params: dict) -> bool:
@@ -124,7 +127,8 @@ def traceable(jax, block, params: dict) -> bool:
         True when it traces.
     """
     try:
-        return _TRACEABLE[block]
+        with _TRACEABLE_LOCK:
+            return _TRACEABLE[block]
     except (KeyError, TypeError):
         pass
     numeric = {k: float(v) for k, v in params.items() if V.is_number(v)}
@@ -142,7 +146,8 @@ def traceable(jax, block, params: dict) -> bool:
     except Exception:  # any failure to trace: the host evaluates it
         ok = False
     try:
-        _TRACEABLE[block] = ok
+        with _TRACEABLE_LOCK:
+            _TRACEABLE[block] = ok
     except TypeError:  # not weak-referenceable: probed again next time
         pass
     return ok
