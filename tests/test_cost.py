@@ -19,7 +19,7 @@ import rovctl
 from rovctl.blocks import thesis_loop
 from rovctl.cli import build_parser, main
 from rovctl.engine import cost
-from rovctl.engine.sweeps import worker_count
+from rovctl.engine.pools import worker_count
 
 with warnings.catch_warnings():
     warnings.simplefilter("ignore", rovctl.TheoremConditionWarning)

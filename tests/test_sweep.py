@@ -194,7 +194,7 @@ def test_a_pool_that_keeps_losing_workers_is_an_infrastructure_error(tmp_path, m
     from _user_systems import loop_that_kills_its_first_worker
 
     from rovctl.cli import is_user_error
-    from rovctl.engine.sweeps import MAX_POOL_RESTARTS, WorkerLostError
+    from rovctl.engine.pools import MAX_POOL_RESTARTS, WorkerLostError
 
     monkeypatch.setenv("ROVCTL_TEST_KILL_MARKER", str(tmp_path / "killed"))
     monkeypatch.setenv("ROVCTL_TEST_KILL_ALWAYS", "1")

@@ -561,7 +561,7 @@ def test_a_probed_feedthrough_that_fails_is_reported_as_by_numpy():
 
 def test_a_process_pool_does_not_fork_once_jax_is_loaded():
     # JAX runs threads; forking a process with threads can deadlock the child
-    from rovctl.engine.sweeps import make_executor
+    from rovctl.engine.pools import make_executor
 
     pool, close = make_executor("process", 2)
     try:

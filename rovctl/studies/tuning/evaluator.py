@@ -33,7 +33,7 @@ from ...engine.batch import AUTO, check_settings, run_batch
 from ...engine.compiled import engine_for
 from ...engine.cost import PilotDone
 from ...engine.inputs import ExternalInputs
-from ...engine.sweeps import PoolRunner
+from ...engine.pools import PoolRunner
 from ..registry import CATALOG, CONTROLLER_RANGES
 
 __all__ = [
@@ -596,7 +596,7 @@ class Context:
 
     ``runner`` runs the parts of each batch (in-process by default; on the tuning's
     executor, with the sweep's retry rule for lost pool workers,
-    :class:`rovctl.engine.sweeps.PoolRunner`).
+    :class:`rovctl.engine.pools.PoolRunner`).
     """
 
     spec: object

@@ -46,13 +46,8 @@ from ...core.records import Exportable, jsonable
 from ...engine.batch import AUTO
 from ...engine.cost import check_max_seconds, job_guard
 from ...engine.plan import loop_plan
-from ...engine.sweeps import (
-    PoolRunner,
-    check_picklable,
-    loop_identity,
-    make_executor,
-    worker_count,
-)
+from ...engine.pools import PoolRunner, make_executor, worker_count
+from ...engine.sweeps import check_picklable, loop_identity
 from .evaluator import (
     BOUND_KEYS,
     FINITE_VIOLATION_MAX,
@@ -430,9 +425,9 @@ def tune(
         (:class:`rovctl.core.journal.JournalError`).
     TypeError
         For values that are not numbers or a `loop_or_design` of the wrong kind.
-    rovctl.engine.sweeps.WorkerLostError
+    rovctl.engine.pools.WorkerLostError
         When the process pool lost a worker more than
-        :data:`~rovctl.engine.sweeps.MAX_POOL_RESTARTS` times.
+        :data:`~rovctl.engine.pools.MAX_POOL_RESTARTS` times.
 
     Examples
     --------
@@ -796,7 +791,7 @@ def _problem(loop_or_design, vary):
 def _open_pool(ctx, executor, spec, journal: Journal | None = None):
     """Make the executor once for every generation, check the spec can travel; return close.
 
-    The batches' parts run through a :class:`~rovctl.engine.sweeps.PoolRunner`: a process
+    The batches' parts run through a :class:`~rovctl.engine.pools.PoolRunner`: a process
     pool that loses a worker is replaced as a sweep's is. ``close`` also closes the
     `journal`.
     """
