@@ -6,9 +6,9 @@ hardware variants: 20 s, plant at 1 ms between samples) run twice in one process
 wall clock and CPU time of each, their ratio, and how far the two results are apart
 (the largest relative difference of every per-run metric, and the metrics that differ
 by more than 1e-9, with their design, variant and sample time). The issue's target: the
-study in <= 90 s. The compiled figure includes every compilation (one program per design,
-sample time and batch: the study's loops differ in structure; they are compiled on every
-core at once, :data:`rovctl.studies.digital.COMPILED_WORKERS`) and JAX's import.
+study in <= 90 s. The compiled figure includes every compilation (one program per design
+and delay, the sample time an input of it; they are compiled on every core at once,
+:data:`rovctl.studies.digital.COMPILED_WORKERS`) and JAX's import.
 
 Run: ``python benchmarks/bench_digital.py [--designs ntsmc1,pid] [--t-final 20]
 [--one-at-a-time]``.

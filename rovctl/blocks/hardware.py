@@ -241,7 +241,7 @@ def rate_limiter(
     input, output = _names(input, output)
 
     def out(t, x, u, p, m):
-        lim = p["rate"] * Ts
+        lim = p["rate"] * m.time.period(Ts)  # the sample time, an input when compiled
         return [x[0] + _clip(u[0] - x[0], lim, m)]
 
     return Block(

@@ -19,7 +19,10 @@ time alone: ``t`` is one number for every run, so both NumPy backends evaluate t
 :data:`SCALAR` (the same floats on every path), and the compiled one with itself. A
 block's host-side sequence (seeded noise, :class:`SampledSequence`) is read with
 ``m.time.sequence(seq, t)``: :data:`SCALAR` computes it, the compiled engine reads a table
-of it computed before the run.
+of it computed before the run. A discrete block reads its own sample time ``Ts`` as
+``m.time.period(Ts)``: every namespace returns ``Ts`` itself, except the compiled engine's
+inside a sampled loop's program, where the sample time is an input of the program (one
+program for the loop at every sample time, :mod:`rovctl.engine.compiled_sampled`).
 """
 
 from __future__ import annotations
@@ -71,6 +74,14 @@ SCALAR = SimpleNamespace(
 SCALAR.time = SCALAR
 
 
+def _period(Ts):
+    """Return a discrete block's sample time ``Ts`` (``m.time.period`` off a sampled program)."""
+    return Ts
+
+
+SCALAR.period = _period
+
+
 class SampledSequence:
     r"""A sequence :math:`w_k` of a discrete-time block, read at the sample of time ``t``.
 
@@ -96,7 +107,7 @@ class SampledSequence:
 
     def index(self, t, m):
         """Return the sample of time ``t`` (s) for backend ``m``, as a float of the backend."""
-        return m.clip(m.round(t / self.Ts), 0.0, math.inf)
+        return m.clip(m.round(t / m.time.period(self.Ts)), 0.0, math.inf)
 
     def at(self, t) -> float:
         """Return the sequence at the sample of time ``t``, s."""
@@ -215,8 +226,9 @@ def jax_namespace() -> SimpleNamespace:
     """Return the compiled backend: the namespace ``m`` over :mod:`jax.numpy`.
 
     The same functions as :data:`SCALAR` and :data:`ARRAY` (``sin``, ``cos``, ``sign``,
-    ``where``, ``clip``, ``round``, ``number``; ``time`` is itself), for equations traced
-    into a compiled program. Values are float64 inside the compiled engine's x64 scope.
+    ``where``, ``clip``, ``round``, ``number``; ``time`` is itself, with ``period``), for
+    equations traced into a compiled program. Values are float64 inside the compiled
+    engine's x64 scope.
 
     Returns
     -------
@@ -233,6 +245,7 @@ def jax_namespace() -> SimpleNamespace:
         _, jnp = load_jax()
         ns = _of_module("jax", jnp, number=lambda v: jnp.asarray(v, dtype=jnp.float64))
         ns.time = ns
+        ns.period = _period
         _JAX = ns
     return _JAX
 

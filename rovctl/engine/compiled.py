@@ -20,7 +20,9 @@ compiled program: a second call with other gains, initial states or per-run valu
 same shapes runs the same program (:func:`trace_count` counts the traces). What is
 compiled in is the structure: the loop, the grid (horizon and step), the solver, the kept
 signals and metrics, which parameters vary per run, the batch size, and parameters that
-are callables (an observer's :math:`\gamma(t)`).
+are callables (an observer's :math:`\gamma(t)`). A sampled loop's sample time is an input
+too: the loops :func:`rovctl.sampled_loop` builds from the same systems at other sample
+times run its program (:mod:`rovctl.engine.compiled_sampled`).
 
 **Float64, scoped.** The program is traced and run inside ``jax.enable_x64(True)``
 (:func:`x64_scope`), a context manager: the user's own JAX configuration is left as it was.
@@ -65,6 +67,7 @@ import contextlib
 import dataclasses
 import os
 import warnings
+from collections import OrderedDict
 from collections.abc import Sequence
 from concurrent.futures import ThreadPoolExecutor
 from time import perf_counter
@@ -78,10 +81,13 @@ from ..core.validation import BackendFallbackWarning
 from .compiled_program import LOCK, CompileError, Program, build_program, traces
 from .compiled_sampled import (
     callable_tables,
+    clock_inputs,
     flatten,
     not_a_block,
+    pad_samples,
     param_layout,
     param_values,
+    sample_capacity,
     sampled_obstacle,
     sequence_tables,
     sequences_of,
@@ -402,12 +408,30 @@ def check_cost(guard, plan, blk_params, per_run, X0, st, ext) -> None:
     )
 
 
-def _program(plan, key, build):
-    """Return the plan's program for ``key`` (built once; a failure to trace is kept too)."""
+SHARED_PROGRAMS = 64
+"""How many programs shared by the loops of a sampled structure are kept (least recent out)."""
+
+_SHARED: OrderedDict = OrderedDict()  # key -> Program or CompileError, across loops
+
+
+def _program(plan, key, build, shared=None):
+    """Return the plan's program for ``key`` (built once; a failure to trace is kept too).
+
+    With a `shared` key (a sampled loop's structure and layout, the sample time left out)
+    the program is also looked up among, and kept with, those of every loop.
+    """
     with LOCK:
         prog = plan.programs.get(key)
+        if prog is None and shared is not None:
+            prog = _SHARED.get(shared)
         if prog is None:
-            prog = plan.programs[key] = build()
+            prog = build()
+        plan.programs[key] = prog
+        if shared is not None:
+            _SHARED[shared] = prog
+            _SHARED.move_to_end(shared)
+            while len(_SHARED) > SHARED_PROGRAMS:
+                _SHARED.popitem(last=False)
     if isinstance(prog, CompileError):
         raise prog
     return prog
@@ -483,9 +507,7 @@ def run_compiled(
     layout = param_layout(flat.params, flat.per_run)
     inputs = _input_layout(ext)
     seqs = sequences_of(plan, flat)
-    key = (
-        tuple(plan.order),
-        (grid.t0, grid.t_bound, grid.dt, grid.n_points),
+    structure = (
         st.tableau,
         None if st.keep is None else tuple(st.keep),
         st.decimate,
@@ -496,10 +518,20 @@ def run_compiled(
         inputs,
         tuple(rates),
         tuple((s, tuple(v)) for s, v in (at_settle or {}).items()),
-        tuple(map(id, seqs)),
     )
-    build = lambda: build_program(jax, plan, rec, st, layout, inputs, flat, seqs)  # noqa: E731
-    program = _program(plan, key, build)
+    key = (tuple(plan.order), (grid.t0, grid.t_bound, grid.dt, grid.n_points), *structure)
+    key += (tuple(map(id, seqs)),)
+    capacity, shared = grid.n_points, None
+    if plan.dt:  # a sampled loop: its sample time is an input (compiled_sampled)
+        row_bytes = 0 if st.keep is None else 8 * n * len(st.keep)
+        capacity, share = sample_capacity(plan, grid, row_bytes)
+        if share:
+            span = (grid.t0, grid.t_bound, capacity)
+            shared = (plan.system.sampled_structure.key, span, len(seqs), *structure)
+    build = lambda: build_program(  # noqa: E731
+        jax, plan, rec, st, layout, inputs, flat, seqs, capacity
+    )
+    program = _program(plan, key, build, shared)
     P = param_values(flat.params, layout, n)
     tol = np.array([tol for _, _, tol in rec.settle], dtype=float)
     consts = np.array([src[1] if src[0] == "const" else 0.0 for src in ext.sources], float)
@@ -507,17 +539,27 @@ def run_compiled(
     U = np.array(on_grid, dtype=float).reshape(len(on_grid), grid.n_points)
     T = grid.array() if on_grid else np.zeros(0)
     G, S = callable_tables(ext, grid, st.tableau, continuous=not plan.dt)
-    rest = (tol, consts, U, T, G, S, sequence_tables(seqs, grid.t_bound))
+    tables = sequence_tables(seqs, grid.t_bound)
+    clock = {}
+    if plan.dt:  # one shape for every sample time of a shared program
+        G, U = pad_samples(G, capacity), pad_samples(U, capacity)  # T: the loop's own
+        tables = tuple(pad_samples(tab, capacity) for tab in tables)
+        clock = clock_inputs(plan, grid, flat)
+    rest = (tol, consts, U, T, G, S, tables, clock)
     try:
         out = _execute(jax, program, np.asarray(X0, dtype=float), P, rest)
     except CompileError as exc:
         with LOCK:
             plan.programs[key] = exc  # the same loop fails the same way: no second trace
+            if shared is not None:
+                _SHARED[shared] = exc
         raise
     if "stale" in out and (out["stale"] < grid.n_points).any():
         j, _ = np.unravel_index(np.argmin(out["stale"]), out["stale"].shape)
         i, k = [(ev.part, k) for ev in plan.order for k in ev.check][j]
         raise feedthrough_error(plan.parts[i], k, grid.time(int(out["stale"].min())))
+    if "series" in out:  # the loop's own samples of a program's buffer
+        out["series"] = out["series"][: (grid.n_points - 1) // st.decimate + 1]
     rec.restore(
         live=out["live"],
         nonfinite_time=out["ntime"],

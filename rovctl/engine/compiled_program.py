@@ -11,11 +11,14 @@ from __future__ import annotations
 
 import threading
 
+import numpy as np
+
 from ..core.backend import jax_namespace
 from ..core.measures import error_integrands, increment_measures, outside_band, running_peak
 from .compiled_sampled import (
     PER_RUN,
     SCALAR_PARAM,
+    Clock,
     discretized_kernels,
     sequence_namespace,
 )
@@ -63,18 +66,42 @@ def _named(name: str, fn):
 
 
 class Program:
-    """A compiled program and the chunk sizes it has run (traced and compiled) with."""
+    """A compiled program and the chunk sizes it has run (traced and compiled) with.
+
+    The first call with inputs of new shapes traces and compiles; concurrent first calls
+    of the same shapes (a program shared by batches run from threads) wait for it, and
+    trace once.
+    """
 
     def __init__(self, fn) -> None:
         self.fn = fn
         self.sizes: set = set()
+        self._compiled: set = set()
+        self._compiling: dict = {}
 
     def __call__(self, *args):
         """Run the compiled function on the program's inputs."""
-        return self.fn(*args)
+        shapes = tuple(np.shape(a) for a in _leaves(args))
+        if shapes in self._compiled:
+            return self.fn(*args)
+        with LOCK:
+            lock = self._compiling.setdefault(shapes, threading.Lock())
+        with lock:
+            out = self.fn(*args)
+            self._compiled.add(shapes)
+        return out
 
 
-def build_program(jax, plan, rec, st, layout, inputs, flat, seqs):
+def _leaves(tree) -> list:
+    """Return the arrays of a program's inputs (tuples, lists and dicts of arrays)."""
+    if isinstance(tree, (tuple, list)):
+        return [leaf for v in tree for leaf in _leaves(v)]
+    if isinstance(tree, dict):
+        return [leaf for k in sorted(tree) for leaf in _leaves(tree[k])]
+    return [tree]
+
+
+def build_program(jax, plan, rec, st, layout, inputs, flat, seqs, capacity=None):
     """Return the jitted program of a plan for one static layout.
 
     One loop over the grid points ``k = 0 .. n_points - 1``. A continuous-time loop: at
@@ -86,16 +113,18 @@ def build_program(jax, plan, rec, st, layout, inputs, flat, seqs):
     signal is non-finite at a sample is non-finite from there, as in the NumPy engine. A
     discrete-time loop: at each sample the signals and every subsystem's next state (a
     discretized one's substeps, :mod:`rovctl.engine.compiled_sampled`), the kept signals
-    stored as they are computed. Then, for both, the finiteness check and the sample's
+    stored as they are computed; its sample time, number of samples and substeps are
+    inputs (``clock``, :func:`rovctl.engine.compiled_sampled.clock_inputs`), its buffers
+    sized for ``capacity`` samples. Then, for both, the finiteness check and the sample's
     contribution to the metrics (a dead run's metrics are NaN whenever it died).
     """
     jnp = jax.numpy
     base = jax_namespace()
     lax = jax.lax
-    grid = st.grid
-    npts = grid.n_points
     tableau = st.tableau
     sampled = bool(plan.dt)
+    # the samples the buffers hold: a sampled loop's own number of samples is an input
+    size = capacity if sampled and capacity else st.grid.n_points
 
     def named(system):
         return tuple(_named(system.name, k) for k in block_kernels(system))
@@ -104,7 +133,7 @@ def build_program(jax, plan, rec, st, layout, inputs, flat, seqs):
     inner = {i: [named(q.system) for q in ip.parts] for i, (_, ip) in flat.inner.items()}
     keep = st.keep is not None
     d = st.decimate
-    nt = (npts - 1) // d + 1
+    nt = (size - 1) // d + 1
     u_get, err_get, nint = rec.u_get, rec.err_get, len(rec.names)
     settle = tuple(g for _, g, _ in rec.settle)
     caps = [[g for _, g in c] for c in rec.cap]
@@ -114,11 +143,17 @@ def build_program(jax, plan, rec, st, layout, inputs, flat, seqs):
     on_grid = [i for i, kind in enumerate(inputs) if kind == "grid"]
     funs = [i for i, kind in enumerate(inputs) if kind == "fun"]
 
-    def program(X0, P, tol, consts, U, T, G, S, tables):
+    def program(X0, P, tol, consts, U, T, G, S, tables, clock):
         with LOCK:
             _TRACES[0] += 1
         n = X0.shape[1]
-        m = sequence_namespace(base, seqs, tables, jnp) if seqs else base
+        if sampled:  # the sample time and the number of samples are inputs
+            grid = Clock(st.grid, clock["dt"], clock["n"])
+            npts = clock["n"]
+            m = sequence_namespace(base, seqs, tables, jnp, (st.grid.dt, clock["dt"]))
+        else:
+            grid, npts = st.grid, st.grid.n_points
+            m = sequence_namespace(base, seqs, tables, jnp) if seqs else base
         numbers, per_run = iter(P[0]), iter(P[1])
 
         def value(kind):
@@ -134,9 +169,10 @@ def build_program(jax, plan, rec, st, layout, inputs, flat, seqs):
             return jnp.stack([jnp.broadcast_to(v, (n,)) for v in values])
 
         ks = list(kernels)
-        for i, (start, ip) in flat.inner.items():
+        for j, (i, (start, ip)) in enumerate(flat.inner.items()):
             own = params[start : start + len(ip.parts)]
-            ks[i] = discretized_kernels(jax, plan.parts[i], ip, inner[i], own, m, rows)
+            h, steps = clock["h"][j], clock["steps"][j]
+            ks[i] = discretized_kernels(jax, plan.parts[i], ip, inner[i], own, m, rows, h, steps)
         found = []  # per checked output: the runs where it changed (the plan's check)
 
         def checker(t, i, check, old, new):

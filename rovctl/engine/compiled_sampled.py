@@ -11,6 +11,15 @@ own rules before the run:
   (:func:`flatten`), its update the Runge-Kutta substeps of
   :meth:`~rovctl.engine.sampled.Sampling.advance` with the inputs held
   (:func:`discretized_kernels`, the same stage times ``t + i h`` and tableau).
+* **The sample time, an input.** A sampled loop's program takes its sample time, its
+  number of samples and each discretized system's substeps and step as inputs
+  (:func:`clock_inputs`; the grid's rule evaluated on them, :class:`Clock`), and the
+  discrete blocks read their sample time as ``m.time.period(Ts)``
+  (:func:`sequence_namespace`). Loops of one :class:`SampledStructure` (those
+  :func:`rovctl.sampled_loop` builds from the same blocks and options at different sample
+  times) therefore share one program: its kept series and tables hold as many samples as
+  the structure's finest sample time gives (:func:`sample_capacity`), the rows past a
+  loop's own samples unused.
 * **Sequences** (:class:`rovctl.core.backend.SampledSequence`: the seeded noise of
   :func:`rovctl.blocks.sensor_noise`): tabulated on the host with the block's own
   generator (:func:`sequence_tables`) and read in the program from that table by the same
@@ -24,6 +33,7 @@ own rules before the run:
 
 from __future__ import annotations
 
+import math
 from types import SimpleNamespace
 from typing import NamedTuple
 
@@ -32,20 +42,27 @@ import numpy as np
 from ..core import validation as V
 from .discrete import Discretized
 from .evaluation import combination, evaluator
+from .grid import FixedGrid
 from .plan import LoopPlan, loop_plan
 from .solvers import rk_step_values, stage_time
 
 __all__ = [
     "PER_RUN",
     "SCALAR_PARAM",
+    "SERIES_BYTES_SHARED",
+    "Clock",
     "Flat",
+    "SampledStructure",
     "Static",
     "callable_tables",
+    "clock_inputs",
     "discretized_kernels",
     "flatten",
     "not_a_block",
+    "pad_samples",
     "param_layout",
     "param_values",
+    "sample_capacity",
     "sampled_obstacle",
     "sequence_namespace",
     "sequence_tables",
@@ -74,6 +91,128 @@ class Static:
     def __eq__(self, other) -> bool:
         """Equal when holding the identical value."""
         return isinstance(other, Static) and other.value is self.value
+
+
+class SampledStructure(NamedTuple):
+    """What a sampled loop is apart from its sample time (:func:`rovctl.sampled_loop` sets it).
+
+    Two discrete-time loops whose ``sampled_structure`` attributes are equal differ only
+    in their sample time: the same subsystems in the same wiring, the Ts-dependent values
+    (the substeps, the discrete blocks' ``m.time.period``, the sequences' tables) all
+    inputs of the compiled program. They share its program.
+
+    Attributes
+    ----------
+    key : tuple
+        Hashable; the user's systems compared by identity (:class:`Static`).
+    dt : float
+        The step every sample time of the structure is a whole multiple of, s: the
+        program's series and tables hold the samples of this step
+        (:func:`sample_capacity`).
+    """
+
+    key: tuple
+    dt: float
+
+
+SERIES_BYTES_SHARED = 64 * 2**20
+"""Largest kept-series buffer (bytes) for which a sampled program is sized to be shared.
+
+A program shared across sample times holds the kept series of its finest one (the step
+of its :class:`SampledStructure`); past this size (many runs, many kept signals, a long
+horizon) it is sized to the loop's own samples, one program per sample time."""
+
+
+class Clock(FixedGrid):
+    """A sampled loop's grid with its step and number of points given as program inputs.
+
+    :meth:`~rovctl.engine.grid.FixedGrid.times` and
+    :meth:`~rovctl.engine.grid.FixedGrid.weight`, the rule of every path, evaluated on
+    traced values of ``dt`` and ``n_points`` (the start, end and direction compiled in).
+
+    Parameters
+    ----------
+    grid : rovctl.engine.grid.FixedGrid
+        The loop's grid (its start, end and direction).
+    dt : object
+        The step, s (a traced number).
+    n_points : object
+        The number of points (a traced integer).
+    """
+
+    def __init__(self, grid: FixedGrid, dt, n_points) -> None:
+        self.t0, self.t_bound, self.direction = grid.t0, grid.t_bound, grid.direction
+        self.dt, self.n_points = dt, n_points
+
+
+def sample_capacity(plan: LoopPlan, grid: FixedGrid, row_bytes: int) -> tuple[int, bool]:
+    """Return how many samples a discrete-time loop's program holds, and if it is shared.
+
+    The points of the grid at its :class:`SampledStructure`'s step (every sample time of
+    the structure a multiple of it: one program for all) when a kept series of that
+    length fits in :data:`SERIES_BYTES_SHARED`; else the loop's own (its program its own).
+
+    Parameters
+    ----------
+    plan : rovctl.engine.plan.LoopPlan
+        The loop's plan.
+    grid : rovctl.engine.grid.FixedGrid
+        Its grid (step: the sample time).
+    row_bytes : int
+        Bytes of one kept sample (0 for metrics only).
+
+    Returns
+    -------
+    tuple
+        ``(capacity, shared)``: at least ``grid.n_points``; whether the program is the
+        structure's.
+    """
+    structure = getattr(plan.system, "sampled_structure", None)
+    if not isinstance(structure, SampledStructure) or structure.dt > grid.dt * (1 + 1e-9):
+        return grid.n_points, False
+    fine = FixedGrid(grid.t0, grid.t_bound, structure.dt).n_points
+    if fine < grid.n_points or fine * row_bytes > SERIES_BYTES_SHARED:
+        return grid.n_points, False
+    return fine, True
+
+
+def clock_inputs(plan: LoopPlan, grid: FixedGrid, flat) -> dict:
+    """Return a sampled loop's program inputs that depend on its sample time.
+
+    Parameters
+    ----------
+    plan : rovctl.engine.plan.LoopPlan
+        The loop's plan.
+    grid : rovctl.engine.grid.FixedGrid
+        Its grid (step: the sample time).
+    flat : Flat
+        Its flattened parameters (:func:`flatten`: which subsystems are discretized).
+
+    Returns
+    -------
+    dict
+        ``n`` (points), ``dt`` (the sample time, s), and per discretized subsystem (in
+        the order of ``flat.inner``) its step ``h`` (s) and ``steps`` per sample.
+    """
+    parts = [plan.parts[i].system.sampling for i in flat.inner]
+    return {
+        "n": np.int64(grid.n_points),
+        "dt": np.float64(grid.dt),
+        "h": np.array([s.h for s in parts], dtype=float),
+        "steps": np.array([s.substeps for s in parts], dtype=np.int64),
+    }
+
+
+def pad_samples(table: np.ndarray, capacity: int) -> np.ndarray:
+    """Return a table over the samples (last axis) padded to `capacity` with its last value.
+
+    The program never reads past the loop's own samples; the padding keeps every loop of
+    a structure at one shape.
+    """
+    extra = capacity - table.shape[-1]
+    if extra <= 0 or table.shape[-1] == 0:
+        return table
+    return np.concatenate([table, np.repeat(table[..., -1:], extra, axis=-1)], axis=-1)
 
 
 SCALAR_PARAM, PER_RUN = "scalar", "per run"
@@ -208,12 +347,13 @@ def flatten(plan: LoopPlan, blk_params: list[dict], per_run) -> Flat:
     return Flat(params, runs, inner)
 
 
-def discretized_kernels(jax, part, iplan: LoopPlan, kernels, iparams, m, rows) -> tuple:
+def discretized_kernels(jax, part, iplan: LoopPlan, kernels, iparams, m, rows, h, steps):
     """Return the traced kernels ``(output, update, None)`` of a discretized subsystem.
 
     The output is the continuous plan's outputs at the sample; the update the substeps of
     :meth:`rovctl.engine.sampled.Sampling.advance` (stage times ``t + i h`` and
-    ``t + (i + 1) h``, the inputs held), in a loop of the program for more than one.
+    ``t + (i + 1) h``, the inputs held), in a loop of the program whose trip count
+    `steps` and step `h` are inputs (:func:`clock_inputs`).
 
     Parameters
     ----------
@@ -231,6 +371,8 @@ def discretized_kernels(jax, part, iplan: LoopPlan, kernels, iparams, m, rows) -
         The compiled namespace.
     rows : callable
         Stacks a list of signals into an array ``(count, n_runs)``.
+    h, steps : object
+        The substeps' step, s, and their number per sample (traced values).
 
     Returns
     -------
@@ -240,7 +382,8 @@ def discretized_kernels(jax, part, iplan: LoopPlan, kernels, iparams, m, rows) -
     sampling = part.system.sampling
     rhs, outputs = evaluator(iplan, kernels, iparams, m, None)
     getters = [combination(terms) for terms in iplan.outputs]
-    tableau, h, steps = sampling.tableau, sampling.h, sampling.substeps
+    tableau = sampling.tableau
+    stateless = part.system.nstates == 0
 
     def output(t, x, u, p, mm):
         E = list(u)
@@ -258,7 +401,8 @@ def discretized_kernels(jax, part, iplan: LoopPlan, kernels, iparams, m, rows) -
             return rk_step_values(f, t0, t + (i + 1) * h, y, f(t0, y), tableau)
 
         y = rows(list(x))
-        y = substep(0, y) if steps == 1 else jax.lax.fori_loop(0, steps, substep, y)
+        if not stateless:  # a static system (saturation, quantiser) has nothing to step
+            y = jax.lax.fori_loop(0, steps, substep, y)
         return list(y)
 
     return output, update, None
@@ -280,14 +424,26 @@ def sequence_tables(seqs, t_last: float) -> tuple:
     return tuple(seq.table(t_last) for seq in seqs)
 
 
-def sequence_namespace(m, seqs, tables, jnp) -> SimpleNamespace:
+def sequence_namespace(m, seqs, tables, jnp, period=None) -> SimpleNamespace:
     """Return the compiled namespace ``m`` whose ``sequence(seq, t)`` reads the tables.
 
     The index is :meth:`rovctl.core.backend.SampledSequence.index`, the rule of every path.
+    With ``period = (Ts, dt)`` (a sampled loop: its sample time compiled in, and as the
+    program's input), ``period(Ts)`` returns the input: a discrete block's sample time
+    is its loop's (python-control's rule), and a different one is refused.
     """
     ns = SimpleNamespace(**vars(m))
     ns.time = ns
     where = {id(s): j for j, s in enumerate(seqs)}
+    if period is not None:
+        loop_ts, dt = period
+
+        def sample_time(Ts):
+            if not math.isclose(Ts, loop_ts, rel_tol=1e-12):
+                raise ValueError(f"a sample time of {Ts!r} s in a loop sampled at {loop_ts!r} s")
+            return dt
+
+        ns.period = sample_time
 
     def sequence(seq, t):
         table = tables[where[id(seq)]]

@@ -36,6 +36,7 @@ from ..blocks.loops import assemble_by_name
 from ..blocks.plants import rov_pitch_plant
 from ..blocks.signals import thesis_reference
 from ..core import validation as V
+from .compiled_sampled import SampledStructure, Static
 from .discrete import Discretized
 from .evaluation import combination
 from .plan import loop_plan
@@ -424,7 +425,11 @@ def sampled_loop(
     -------
     control.InterconnectedSystem
         The discrete-time loop; its blocks hold their default initial states
-        (the plant's ``x0``, an adaptive gain's initial value).
+        (the plant's ``x0``, an adaptive gain's initial value). Its
+        ``sampled_structure`` (:class:`rovctl.engine.compiled_sampled.SampledStructure`)
+        is equal for loops built from the same systems (the same objects) and options
+        at different sample times: on the compiled engine they run one program, the
+        sample time an input of it.
 
     Raises
     ------
@@ -468,6 +473,7 @@ def sampled_loop(
             "instant); a sampled loop gives it the measured theta and q only, or with "
             "qdot='difference' the backward difference of q"
         )
+    given = tuple(None if s is None else Static(s) for s in (plant, reference, disturbance))
     plant = rov_pitch_plant() if plant is None else plant
     reference = thesis_reference() if reference is None else reference
     lagged = opt["actuator_tau"] is not None
@@ -504,6 +510,10 @@ def sampled_loop(
     # python-control lays an interconnection's params (the union of its blocks') over
     # every block; cleared, each block keeps its own (the two noise blocks' noise_std)
     loop.params = {}
+    # everything it is built from but the sample time (the systems by identity)
+    options = (Static(controller), given, method, controller_method, tuple(opt.items()))
+    options += (delay, noise_seed, qdot, None if outputs is None else tuple(outputs), name)
+    loop.sampled_structure = SampledStructure(("sampled_loop", *options, dt), dt)
     return loop
 
 
@@ -558,7 +568,7 @@ def _difference(Ts: float, input: str, output: str) -> Block:
         return [u[0], m.number(1.0)]
 
     def out(t, x, u, p, m):
-        return [x[1] * (u[0] - x[0]) / Ts]
+        return [x[1] * (u[0] - x[0]) / m.time.period(Ts)]
 
     return Block(
         upd,

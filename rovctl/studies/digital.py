@@ -25,8 +25,11 @@ The runs go through the batch engine (:func:`rovctl.simulate_batch`): per design
 sample time one batch holds ``ideal``, ``saturation`` and ``noise`` (the same loop with
 per-run saturation limits and noise levels; a limit of :data:`NO_LIMIT` and a noise of 0
 reproduce the ideal loop exactly) and one the two delayed variants (the PID: one batch
-per delay and limit). On the compiled engine (``backend='jax'``) each batch is a program of
-its own, and ``COMPILED_WORKERS`` batches are compiled and run at once, from threads.
+per delay and limit). Each design's loops are built from the same controller, plant and
+disturbance objects at every sample time, so on the compiled engine (``backend='jax'``)
+the loops of a design and delay share one program, the sample time an input of it
+(:class:`rovctl.engine.compiled_sampled.SampledStructure`), and ``COMPILED_WORKERS``
+batches are compiled and run at once, from threads.
 
 The result, also the JSON of ``rovctl reproduce digital --format json`` (non-finite
 numbers as null, no time series)::
@@ -283,13 +286,19 @@ def digital_study(
         qdot = "difference" if "qdot" in probe.input_labels else None
         continuous = case_loop(make()) if d in controllers else None
         runs[d] = {v: [None] * len(sample_times) for v in variants}
+        # the same systems at every sample time: one compiled program for all of them
+        plant = rov_pitch_plant(0.6, 3.0, 2.0, x0=THESIS_X0)
+        wind = state_disturbance(0.1, 0.1)
+        built = {False: probe}
         for j, ts in enumerate(sample_times):
             for delay, knows, names, params in _variant_runs(variants, "u_max" in probe.params):
+                if knows not in built:
+                    built[knows] = make(u_max=U_MAX)
                 loop = sampled_loop(
-                    make(u_max=U_MAX) if knows else make(),
-                    rov_pitch_plant(0.6, 3.0, 2.0, x0=THESIS_X0),
+                    built[knows],
+                    plant,
                     ts,
-                    disturbance=state_disturbance(0.1, 0.1),
+                    disturbance=wind,
                     dt=dt,
                     u_max=U_MAX,
                     delay=delay,
@@ -367,9 +376,10 @@ def digital_study(
 COMPILED_WORKERS: int | None = None
 """Batches run at once on the compiled engine (None: one per core this process may use).
 
-Each batch of the study is its own compiled program (the loops differ in structure);
-compiling one releases the interpreter, so the batches are compiled and run on every
-core, from threads, while the NumPy engine runs them one after the other."""
+The batches of a design and delay share a compiled program (the sample time is an input
+of it); compiling and running one releases the interpreter, so the batches are compiled
+and run on every core, from threads, while the NumPy engine runs them one after the
+other."""
 
 
 def _workers(backend: str | None) -> int:

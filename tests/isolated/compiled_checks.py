@@ -362,6 +362,47 @@ def test_a_sampled_loop_with_every_hardware_block_equals_numpy(quiet):
     assert compiled.trace_count() == before
 
 
+def test_a_sampled_loop_at_other_sample_times_runs_the_same_program(quiet):
+    # the same systems and options at 2, 5 and 1 ms: the sample time, the plant's
+    # substeps per sample (2, 5, 1), the rate limit per sample, the difference of q and
+    # the band-limited noise (its filter depends on Ts) are inputs of one program
+    controller = rovctl.ntsmc2()
+    plant = rovctl.rov_pitch_plant(0.6, 3.0, 2.0, x0=cases.THESIS_X0)
+    wind = rovctl.blocks.state_disturbance(0.1, 0.1)
+
+    def loop(Ts, ctrl=controller):
+        return rovctl.sampled_loop(
+            ctrl,
+            plant,
+            Ts,
+            disturbance=wind,
+            u_max=8.0,
+            delay=1,
+            rate_limit=300.0,
+            noise_std=1e-3,
+            q_noise_std=5e-3,
+            noise_bandwidth=50.0,
+            qdot="difference",
+        )
+
+    kw = dict(
+        n_runs=2,
+        params={"noise.noise_std": np.array([0.0, 2e-3]), "saturation.u_max": 6.0},
+        outputs=["theta", "theta_m", "qdot_m", "u"],
+        settling={"e1": 0.5},
+    )
+    _both(loop(2e-3), 0.25, **kw)
+    before = compiled.trace_count()
+    for Ts in (5e-3, 1e-3):
+        got, _ = _both(loop(Ts), 0.25, **kw)
+        assert got.time[1] == Ts
+    assert compiled.trace_count() == before
+    # the systems are compared by identity: another controller object (of equal gains)
+    # makes another structure, and another program
+    assert loop(5e-3).sampled_structure == loop(1e-3).sampled_structure
+    assert loop(5e-3, ctrl=rovctl.ntsmc2()).sampled_structure != loop(5e-3).sampled_structure
+
+
 def test_callable_inputs_at_every_stage_time(quiet):
     free = rovctl.tracking_loop(rovctl.ntsmc1(warn=False))  # d is a loop input
     # ode4: stages at c = 1/2 (twice) and c = 1, each reading the callable at its own time
