@@ -59,7 +59,7 @@ other work running; 'all' also with the default backend, compiled with the jax e
   baselines        every design and the baselines continuous, sampled at 10 ms and with
                    a 20 % model error (not in all; about 4 min)
   digital          every design sampled at 1-50 ms, ideal, saturated, noisy, delayed
-                   (not in all; about 11 min; compiled 52 s of CPU, 165 s
+                   (not in all; about 11 min; compiled 47-52 s of CPU, 60-165 s
                    measured with other work running)
   bluerov2         the 6-DOF BlueROV2 Heavy: every design at 50 Hz with the T200 limits,
                    a one-sample delay and a current, five scenarios, healthy and with a
