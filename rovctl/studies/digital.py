@@ -57,9 +57,7 @@ log-log axes.
 from __future__ import annotations
 
 import math
-import os
 from collections.abc import Sequence
-from concurrent.futures import ThreadPoolExecutor
 
 import control as ct
 import numpy as np
@@ -69,10 +67,10 @@ from ..blocks.controllers.catalog import controller_factories
 from ..blocks.plants import rov_pitch_plant
 from ..blocks.signals import state_disturbance
 from ..core import validation as V
-from ..core.backend import jax_available
 from ..core.config import resolve_backend
 from ..core.progress import progress_bar
 from ..engine.batch import simulate_batch
+from ..engine.parallel import in_order, workers_for
 from ..engine.sampled import sampled_loop
 from .audits.compare import bound_holds, bounds_report
 from .comparison import COMPARED_DESIGNS, SETTLE_BAND, design_factories
@@ -324,7 +322,7 @@ def digital_study(
         )
 
     try:
-        for k, res in enumerate(_in_order(batch, loops, _workers(backend))):
+        for k, res in enumerate(in_order(batch, loops, _workers(backend))):
             d, j, ts, names, continuous = jobs[k]
             sig = {name: res.signal(name) for name in ("e1", "u")}
             for i, v in enumerate(names):
@@ -384,26 +382,7 @@ other."""
 
 def _workers(backend: str | None) -> int:
     """Return how many batches run at once: one with NumPy, one per core when compiled."""
-    if resolve_backend(backend) == "numpy" or not jax_available():
-        return 1
-    if COMPILED_WORKERS is not None:
-        return max(1, int(COMPILED_WORKERS))
-    try:
-        return len(os.sched_getaffinity(0))
-    except AttributeError:  # not Linux
-        return os.cpu_count() or 1
-
-
-def _in_order(fn, items, workers: int):
-    """Yield ``fn(item)`` for each item in order, computed by `workers` threads."""
-    if workers <= 1:
-        yield from map(fn, items)
-        return
-    pool = ThreadPoolExecutor(workers)
-    try:
-        yield from pool.map(fn, items)
-    finally:
-        pool.shutdown(wait=True, cancel_futures=True)
+    return workers_for(backend, COMPILED_WORKERS)
 
 
 def steady_error_slopes(result: dict, *, max_ts: float | None = None) -> dict:
