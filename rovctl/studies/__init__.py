@@ -8,7 +8,8 @@ Reproductions (:mod:`rovctl.studies.thesis`, :mod:`rovctl.studies.observer`)
 The audit (:mod:`rovctl.studies.audits`)
     bounds_report, audit, AuditResult.
 The vehicle audit (:mod:`rovctl.studies.vehicle_audit`)
-    vehicle_audit, VehicleAuditResult: the 6-DOF BlueROV2's per-DOF bounds over many runs.
+    vehicle_audit, VehicleAuditResult: the 6-DOF BlueROV2's per-DOF bounds over many runs;
+    its margin gains in :mod:`rovctl.studies.vehicle_gains` (``gains='margin'``).
 Tuning (:mod:`rovctl.studies.tuning`)
     tune, TuneResult.
 Comparisons (:mod:`rovctl.studies.comparison`, :mod:`rovctl.studies.digital`)

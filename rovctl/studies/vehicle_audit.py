@@ -50,6 +50,7 @@ from ..engine.plan import loop_plan
 from ..engine.settings import check_horizon
 from .audits.compare import bound_holds
 from .audits.draws import check_ranges, draw_runs
+from .vehicle_gains import audit_gains
 
 __all__ = ["VEHICLE_AUDIT_RANGES", "VehicleAuditResult", "vehicle_audit"]
 
@@ -238,11 +239,12 @@ def vehicle_audit(
     seed: int = 0,
     *,
     ranges: Mapping[str, tuple[float, float]] | None = None,
-    gains: Mapping[str, float | Sequence[float]] | None = None,
+    gains: str | Mapping[str, float | Sequence[float]] | None = None,
     allocation: ThrusterAllocation | None = None,
     t_final: float = 30.0,
     dt: float = _DT,
     tol: float = _TOL,
+    s_tol: float | None = None,
     decimate: int = 4,
     chunk_size: int = 1000,
     progress: bool | None = None,
@@ -270,9 +272,12 @@ def vehicle_audit(
     ranges : dict of str to (low, high), optional
         Draws replacing the defaults of the same key (state labels ``vehicle_x`` ...,
         parameters ``vehicle.Vc_N``, ``controller.m_hat``, ...); low <= high.
-    gains : mapping, optional
+    gains : mapping or 'margin', optional
         The design's per-DOF gains (:func:`rovctl.blocks.vehicles.vehicle_controller`);
-        default the 1-DOF design's.
+        default the 1-DOF design's (the thesis's). ``'margin'`` (NTSMC1, NTSMC2, FTSMC):
+        :data:`rovctl.studies.vehicle_gains.VEHICLE_AUDIT_GAINS`, switching gains set to
+        cover these ranges' disturbance with a margin, so that the disturbance
+        hypotheses can hold (:mod:`rovctl.studies.vehicle_gains`).
     allocation : ThrusterAllocation, optional
         Thrusters with their limits (and failures) between the controller and the
         vehicle, with the T200 lag; default none: the wrench acts directly. A run with a
@@ -284,6 +289,11 @@ def vehicle_audit(
         Step of the fixed-step solver (ode4), s.
     tol : float, default 1e-2
         Band of :math:`e_1` (m or rad) and of :math:`s` for settling and reaching; > 0.
+    s_tol : float, optional
+        Band of :math:`s` for reaching alone, > 0; default `tol`. The sampled
+        :math:`\mathrm{sgn}` term holds :math:`s` in a layer of about
+        :math:`\eta_i\,dt/2` (docs: the audit with margin gains), which a band narrower
+        than it never sees :math:`s` enter.
     decimate : int, default 4
         Keep every `decimate`-th sample for :math:`\sup|d|`, :math:`\sup|\dot d|` and
         the adaptive gains (the settling and reaching times use the full grid); >= 1.
@@ -331,6 +341,7 @@ def vehicle_audit(
     decimate = V.integer("decimate", decimate, minimum=1)
     chunk_size = V.integer("chunk_size", chunk_size, minimum=1)
     tol = V.positive("tol", tol)
+    s_tol = tol if s_tol is None else V.positive("s_tol", s_tol)
     limit = check_max_seconds(max_seconds)
     tf, step = check_horizon(t_final, dt)
     if round(tf / step) // decimate < 2:
@@ -342,7 +353,7 @@ def vehicle_audit(
         raise TypeError(f"allocation must be a ThrusterAllocation, got {allocation!r}")
     base = check_ranges(VEHICLE_AUDIT_RANGES)
     given = check_ranges(ranges) if ranges is not None else {}
-    ctrl = vehicle_controller(key, gains=gains, warn=False)
+    ctrl = vehicle_controller(key, gains=audit_gains(key, gains), warn=False)
     d = ctrl.design
     names = _signals(d)
     if allocation is not None:
@@ -375,12 +386,13 @@ def vehicle_audit(
         "ranges": identity(rng_used),
         "draws": array_digest(drawn),
         "tol": tol,
+        "s_tol": s_tol,
         "t_final": tf,
         "dt": step,
         "decimate": decimate,
         "versions": package_versions(),
     }
-    setup = (loop, d, ctrl.params, allocation, lost, tf, step, decimate, tol, backend)
+    setup = (loop, d, ctrl.params, allocation, lost, tf, step, decimate, (tol, s_tol), backend)
     with open_journal(out, resume=resume, kind="vehicle_audit", fingerprint=fingerprint) as jl:
         done = {r["chunk"]: r for r in jl.records}
         bar = progress_bar(progress, n, "vehicle audit", "run")
@@ -414,6 +426,7 @@ def vehicle_audit(
         "seed": seed,
         "ranges": {k: list(v) for k, v in rng_used.items()},
         "tol": tol,
+        "s_tol": s_tol,
         "t_final": tf,
         "dt": step,
         "decimate": decimate,
@@ -435,10 +448,11 @@ def vehicle_audit(
 def _chunk(setup, sl: slice, x0: dict, pdraw: dict, drawn: dict, guard) -> dict:
     """Simulate and analyse the runs `sl`; return the journal record ``{'runs': [...]}``."""
     loop, d, params, allocation, lost, tf, step, decimate, tol, backend = setup
+    tol, s_tol = tol
     surface = "s" in d.outputs
     settling = {f"e1_{c}": tol for c in COORDINATES}
     if surface:
-        settling |= {f"s_{c}": tol for c in COORDINATES}
+        settling |= {f"s_{c}": s_tol for c in COORDINATES}
     res = run_batch(
         loop,
         tf,
