@@ -82,6 +82,23 @@ def test_tiny_audit_with_margin_gains_meets_the_disturbance_hypothesis_on_every_
     assert pilot_sups(res)["sway"] == res.summary["d_sup_max"]["sway"]
 
 
+def test_wider_reaching_band_is_entered_no_later_and_leaves_the_settling_band_alone():
+    # |s| <= 0.05 for good holds no later than |s| <= 0.01 for good (a superset)
+    kw = {"gains": "margin", "t_final": 1.0, "dt": 1e-2}
+    narrow = vehicle_audit("ntsmc1", 2, 4, **kw)
+    wide = vehicle_audit("ntsmc1", 2, 4, s_tol=0.05, **kw)
+    assert (narrow.summary["s_tol"], wide.summary["s_tol"]) == (1e-2, 0.05)
+
+    def reach(rec):  # not reached: None in the JSON form
+        return float("inf") if rec["reaching"] is None else rec["reaching"]
+
+    for a, b in zip(narrow.runs, wide.runs, strict=True):
+        for dof in DOFS:
+            ra, rb = a["dofs"][dof], b["dofs"][dof]
+            assert reach(rb) <= reach(ra), dof
+            assert rb["settling"] == ra["settling"], dof
+
+
 @pytest.mark.parametrize(
     "call, word",
     [

@@ -62,8 +62,10 @@ thesis's gains the largest sway :math:`\sup|d|` of 1000 runs (seed 2024) was 2.0
 the reaching-time hypotheses hold on every DOF of every run, and the bounds hold where
 the sampled sign's layer, about :math:`\eta_i\,dt/2`, is narrower than the audit's
 reaching band; where it is not (NTSMC1 surge and sway, FTSMC sway, NTSMC2 everywhere at
-5 ms), :math:`s` never enters the band and the bound is reported violated:
-``vehicle_audit(..., s_tol=...)`` widens the band (a weaker check, stated in the docs).
+5 ms), :math:`s` enters the band late or never and the bound is reported violated.
+``vehicle_audit(..., s_tol=...)`` widens the band (a weaker check, stated in the docs);
+at a 1 ms step NTSMC1's and FTSMC's bounds hold on every DOF, NTSMC2's still fails on
+three (not confirmed).
 
 **The price.** The switching term :math:`\eta\,\mathrm{sgn}(s)` is in the commanded
 acceleration of NTSMC1 and FTSMC: a larger :math:`\eta` chatters the wrench by
