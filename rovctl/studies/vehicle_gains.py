@@ -64,8 +64,7 @@ the sampled sign's layer, about :math:`\eta_i\,dt/2`, is narrower than the audit
 reaching band; where it is not (NTSMC1 surge and sway, FTSMC sway, NTSMC2 everywhere at
 5 ms), :math:`s` enters the band late or never and the bound is reported violated.
 ``vehicle_audit(..., s_tol=...)`` widens the band (a weaker check, stated in the docs);
-at a 1 ms step NTSMC1's and FTSMC's bounds hold on every DOF, NTSMC2's still fails on
-three (not confirmed).
+at a 1 ms step NTSMC1's and FTSMC's bounds hold on every DOF, NTSMC2's at 0.2 ms.
 
 **The price.** The switching term :math:`\eta\,\mathrm{sgn}(s)` is in the commanded
 acceleration of NTSMC1 and FTSMC: a larger :math:`\eta` chatters the wrench by
