@@ -162,6 +162,13 @@ def test_cli_vehicle_audit_json_and_text(capsys):
     assert text[-1].endswith("['surge', 'sway', 'heave', 'roll', 'pitch']")
 
 
+def test_cli_vehicle_audit_margin_gains_and_reaching_band(capsys):
+    argv = ["vehicle-audit", "ntsmc1", *TINY, "--t-final", "0.2", "--margin-gains"]
+    assert main([*argv, "--s-tol", "0.05", "--format", "json"]) == 0
+    s = json.loads(capsys.readouterr().out)["summary"]
+    assert (s["tol"], s["s_tol"]) == (0.01, 0.05)
+
+
 def test_cli_vehicle_audit_journal_and_resume(capsys, tmp_path):
     out = str(tmp_path / "va.journal")
     argv = ["vehicle-audit", "lqr", *TINY, "--t-final", "0.2", "--chunk-size", "1", "--out", out]
@@ -182,7 +189,10 @@ def test_cli_vehicle_audit_journal_and_resume(capsys, tmp_path):
     [
         (["nope", "--runs", "2"], "invalid choice: 'nope'"),
         (["ftsmc", "--runs", "0"], "n_runs must be"),
-        (["ftsmc", "--runs", "2", "--range", "vehicle_x=3:1"], "low 3"),
+        (["ftsmc", "--runs", "2", "--range", "vehicle_x=3:1"], "low = 3"),
+        (["ftsmc", "--runs", "2", "--margin-gains", "--gain", "eta=1"], "exclude each other"),
+        (["lqr", "--runs", "2", "--margin-gains"], "gains='margin' exists for"),
+        (["ftsmc", "--runs", "2", "--s-tol", "0"], "s_tol must be > 0"),
         (["ftsmc", "--runs", "2", "--range", "vehicle_x"], "NAME=LOW:HIGH"),
         (["ftsmc", "--runs", "2", "--failed", "T9"], "--failed: thrusters are named T1 ... T8"),
         (["ftsmc", "--runs", "2", "--failed", "front"], "got 'front'"),

@@ -57,15 +57,19 @@ def _allocation(failed: str | None, thrusters: bool) -> ThrusterAllocation | Non
 
 
 def _cmd_vehicle_audit(args) -> int:
-    gains = dict(_parse_gain(g) for g in args.gain)
+    gains = dict(_parse_gain(g) for g in args.gain) or None
+    if args.margin_gains:
+        if gains:
+            raise ValueError("--margin-gains and --gain exclude each other (give one)")
+        gains = "margin"
     V.integer("--chunk-size", args.chunk_size, minimum=1)
-    given = {"t_final": args.t_final, "dt": args.dt, "tol": args.tol}
+    given = {"t_final": args.t_final, "dt": args.dt, "tol": args.tol, "s_tol": args.s_tol}
     res = vehicle_audit(
         args.design,
         args.runs,
         args.seed,
         ranges=_audit_ranges(args) or None,
-        gains=gains or None,
+        gains=gains,
         allocation=_allocation(args.failed, args.thrusters),
         chunk_size=args.chunk_size,
         progress=_progress(args),
@@ -101,6 +105,12 @@ def _add_vehicle_audit(sub) -> None:
         "repeatable (e.g. k=2 or eta=0.5)",
     )
     a.add_argument(
+        "--margin-gains",
+        action="store_true",
+        help="the gains whose disturbance margins cover the audit's draws "
+        "(rovctl.studies.vehicle_gains; ntsmc1, ntsmc2, ftsmc)",
+    )
+    a.add_argument(
         "--thrusters",
         action="store_true",
         help="the eight T200s in the loop: allocation within their limits, thruster lag "
@@ -115,6 +125,12 @@ def _add_vehicle_audit(sub) -> None:
     a.add_argument("--dt", type=float, help=f"step, s (default {_DEFAULTS['dt']:g})")
     a.add_argument(
         "--tol", type=float, help=f"band of e1 and s, m or rad (default {_DEFAULTS['tol']:g})"
+    )
+    a.add_argument(
+        "--s-tol",
+        type=float,
+        help="band of s for reaching alone, > 0 (default --tol; the sampled sign keeps s "
+        "in a layer of about eta dt/2)",
     )
     a.add_argument("--format", choices=("text", "json"), default="text")
     a.add_argument("--quiet", action="store_true", help="no progress bar on stderr")
