@@ -42,21 +42,21 @@ from ..studies.registry import CATALOG, CONTROLLER_RANGES, format_catalog
 from ..studies.tuning.search import mismatch_ranges, tune
 from .formats import format_observer, format_output_feedback, format_table_5_1
 from .options import (
-    _add_audit_draws,
-    _add_journal,
-    _audit_ranges,
-    _given_backend,
-    _join_negative_values,
-    _parse_floats,
-    _parse_param,
-    _parse_range,
-    _parse_vary,
-    _Parser,
-    _plots_dir,
-    _progress,
-    _UsageError,
+    Parser,
+    UsageError,
+    add_audit_draws,
+    add_journal,
+    audit_ranges,
+    given_backend,
+    join_negative_values,
+    parse_floats,
+    parse_param,
+    parse_range,
+    parse_vary,
+    plots_dir,
+    progress_flag,
 )
-from .vehicle import _add_vehicle_audit
+from .vehicle import add_vehicle_audit
 
 REPRODUCTIONS = ("table-5.1", "observer", "output-feedback")
 STUDIES = ("baselines", "digital", "bluerov2")
@@ -97,8 +97,8 @@ def _write_figures(plot: str, data, directory: str) -> str:
 
 def _cmd_reproduce(args) -> int:
 
-    _plots_dir(args.plots)
-    progress = _progress(args)
+    plots_dir(args.plots)
+    progress = progress_flag(args)
     which = REPRODUCTIONS if args.what == "all" else (args.what,)
     payload, texts = {}, []
     table = None
@@ -116,7 +116,7 @@ def _cmd_reproduce(args) -> int:
                 texts.append(_write_figures("plot_digital", results, args.plots))
         if name == "bluerov2":
             # the study's own default (NumPy) unless --backend is given
-            results = bluerov2.reproduce_bluerov2(progress=progress, **_given_backend(args))
+            results = bluerov2.reproduce_bluerov2(progress=progress, **given_backend(args))
             payload[name] = jsonable({k: v for k, v in results.items() if k != "series"})
             texts.append(bluerov2.format_bluerov2(results))
             if args.plots:
@@ -171,11 +171,11 @@ def _cmd_reproduce(args) -> int:
 
 
 def _cmd_simulate(args) -> int:
-    params = dict(_parse_param(p) for p in args.param)
+    params = dict(parse_param(p) for p in args.param)
     loop = design_loop(args.design)
     x0 = {"plant_theta": THESIS_X0[0], "plant_q": THESIS_X0[1]}
     if args.x0 is not None:
-        vals = _parse_floats(args.x0, "--x0")
+        vals = parse_floats(args.x0, "--x0")
         if len(vals) != 2:
             raise ValueError(f"--x0 must give 2 values (theta, q), got {len(vals)}")
         x0 = {"plant_theta": vals[0], "plant_q": vals[1]}
@@ -198,7 +198,7 @@ def _cmd_simulate(args) -> int:
 
 def _cmd_sweep(args) -> int:
 
-    vary = dict(_parse_vary(v) for v in args.vary)
+    vary = dict(parse_vary(v) for v in args.vary)
     if args.runs is not None:
         V.integer("--runs", args.runs, minimum=1)
     elif any(isinstance(v, tuple) for v in vary.values()):
@@ -213,7 +213,7 @@ def _cmd_sweep(args) -> int:
         solver=args.solver,
         chunk_size=args.chunk_size,
         executor=args.executor,
-        progress=_progress(args),
+        progress=progress_flag(args),
         out=args.out,
         resume=args.resume,
         max_seconds=args.max_seconds,
@@ -224,10 +224,10 @@ def _cmd_sweep(args) -> int:
 
 
 def _cmd_bounds(args) -> int:
-    params = dict(_parse_param(p) for p in args.param)
+    params = dict(parse_param(p) for p in args.param)
     x0 = None
     if args.x0 is not None:
-        x0 = _parse_floats(args.x0, "--x0")
+        x0 = parse_floats(args.x0, "--x0")
         if len(x0) != 2:
             raise ValueError(f"--x0 must give 2 values (theta, q), got {len(x0)}")
     opts = {"dt": args.dt, "tol": args.tol, "max_seconds": args.max_seconds}
@@ -238,8 +238,8 @@ def _cmd_bounds(args) -> int:
 
 def _cmd_audit(args) -> int:
 
-    _plots_dir(args.plots)
-    ranges = _audit_ranges(args)
+    plots_dir(args.plots)
+    ranges = audit_ranges(args)
     V.integer("--chunk-size", args.chunk_size, minimum=1)
     res = audit(
         args.design,
@@ -250,7 +250,7 @@ def _cmd_audit(args) -> int:
         dt=args.dt,
         tol=args.tol,
         chunk_size=args.chunk_size,
-        progress=_progress(args),
+        progress=progress_flag(args),
         out=args.out,
         resume=args.resume,
         max_seconds=args.max_seconds,
@@ -267,17 +267,17 @@ def _cmd_audit(args) -> int:
 
 def _cmd_tune(args) -> int:
 
-    _plots_dir(args.plots)
+    plots_dir(args.plots)
     vary = {}
     for text in args.vary:
         try:
-            name, rng = _parse_range(text)
+            name, rng = parse_range(text)
         except ValueError as exc:
             raise ValueError(str(exc).replace("--range", "--vary")) from None
         if name in vary:
             raise ValueError(f"--vary {name}: given twice")
         vary[name] = rng
-    ranges = dict(_parse_range(r) for r in args.range) if args.range else None
+    ranges = dict(parse_range(r) for r in args.range) if args.range else None
     if args.mismatch is not None:
         if ranges is None:
             ranges = dict(CONTROLLER_RANGES)
@@ -285,7 +285,7 @@ def _cmd_tune(args) -> int:
             ranges.update(mismatch_ranges(args.mismatch))
         except ValueError as exc:
             raise ValueError(f"--mismatch: {exc}") from None
-    params = dict(_parse_param(p) for p in args.param)
+    params = dict(parse_param(p) for p in args.param)
     res = tune(
         args.design,
         vary,
@@ -303,7 +303,7 @@ def _cmd_tune(args) -> int:
         tol=args.tol,
         validation=args.validation,
         executor=args.executor,
-        progress=_progress(args),
+        progress=progress_flag(args),
         out=args.out,
         resume=args.resume,
         max_seconds=args.max_seconds,
@@ -393,7 +393,7 @@ def _add_sweep(sub) -> None:
     w.add_argument("--solver", default="ode4", help="ode1 ... ode5 (default ode4)")
     w.add_argument("--format", choices=("json", "csv"), default="json")
     w.add_argument("--quiet", action="store_true", help="no progress bar on stderr")
-    _add_journal(w, "chunk")
+    add_journal(w, "chunk")
     w.set_defaults(func=_cmd_sweep)
 
 
@@ -429,7 +429,7 @@ def _add_audit(sub) -> None:
     """Add ``rovctl audit`` to the subcommands."""
     a = sub.add_parser("audit", help="bounds vs measured settling over N random runs")
     a.add_argument("design", type=design_key, choices=AUDIT_DESIGNS)
-    _add_audit_draws(
+    add_audit_draws(
         a,
         "a state label such as plant_theta, observer_q_hat, or a parameter such as a1, c1, "
         "controller.k",
@@ -442,7 +442,7 @@ def _add_audit(sub) -> None:
     a.add_argument("--plots", metavar="DIR", help="write the scatter and envelope PNGs into DIR")
     a.add_argument("--quiet", action="store_true", help="no progress bar on stderr")
     a.add_argument("--chunk-size", type=int, default=1000, help="runs per batch (default 1000)")
-    _add_journal(a, "chunk")
+    add_journal(a, "chunk")
     a.set_defaults(func=_cmd_audit)
 
 
@@ -504,7 +504,7 @@ def _add_tune(sub) -> None:
     t.add_argument("--format", choices=("text", "json"), default="text")
     t.add_argument("--plots", metavar="DIR", help="write the convergence plot PNG into DIR")
     t.add_argument("--quiet", action="store_true", help="no progress bar on stderr")
-    _add_journal(t, "generation")
+    add_journal(t, "generation")
     t.set_defaults(func=_cmd_tune)
 
 
@@ -547,7 +547,7 @@ def _check_backend(args) -> None:
     backend = resolve_backend(args.backend)
     if backend == "jax" and not jax_available():
         given = "--backend jax" if args.backend == "jax" else f"{BACKEND_ENV}=jax"
-        raise _UsageError(f"{given} needs JAX, an optional extra of rovctl: {JAX_EXTRA}")
+        raise UsageError(f"{given} needs JAX, an optional extra of rovctl: {JAX_EXTRA}")
 
 
 def _add_max_seconds(sub, commands: Sequence[str]) -> None:
@@ -561,20 +561,20 @@ def _add_max_seconds(sub, commands: Sequence[str]) -> None:
 
 def build_parser() -> argparse.ArgumentParser:
     """Return the ``rovctl`` argument parser."""
-    p = _Parser(prog="rovctl", description="Finite-time sliding-mode control toolkit.")
+    p = Parser(prog="rovctl", description="Finite-time sliding-mode control toolkit.")
     p.add_argument(
         "--debug",
         action="store_true",
         help="on an error, print the traceback too (also with ROVCTL_DEBUG=1)",
     )
-    sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    sub = p.add_subparsers(dest="command", required=True, parser_class=Parser)
     _add_reproduce(sub)
     _add_simulate(sub)
     _add_sweep(sub)
     _add_bounds(sub)
     _add_designs(sub)
     _add_audit(sub)
-    _add_vehicle_audit(sub)
+    add_vehicle_audit(sub)
     _add_tune(sub)
     _add_max_seconds(sub, ("simulate", "sweep", "bounds", "audit", "vehicle-audit", "tune"))
     _add_backend(sub, ("reproduce", "simulate", "sweep", "audit", "vehicle-audit", "tune"))
@@ -602,7 +602,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser = build_parser()
     argv = sys.argv[1:] if argv is None else argv
     try:
-        args = parser.parse_args(_join_negative_values(argv))
+        args = parser.parse_args(join_negative_values(argv))
         _check_backend(args)
         _compile_cache(args)
         with warnings.catch_warnings(record=True) as caught:
@@ -615,7 +615,7 @@ def main(argv: Sequence[str] | None = None) -> int:
                 seen.add(msg)
                 print(f"rovctl: warning: {msg}", file=sys.stderr)
         return code
-    except _UsageError as exc:
+    except UsageError as exc:
         print(f"rovctl: error: {exc}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:

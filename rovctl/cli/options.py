@@ -14,13 +14,16 @@ import re
 from collections.abc import Sequence
 
 
-class _UsageError(Exception):
-    pass
+class UsageError(Exception):
+    """A command line argparse refused: one line on stderr, exit code 2."""
 
 
-class _Parser(argparse.ArgumentParser):
-    def error(self, message):  # one line, exit code 2, no usage dump
-        raise _UsageError(message)
+class Parser(argparse.ArgumentParser):
+    """The command line's parser: an error is a :class:`UsageError`, not a usage dump."""
+
+    def error(self, message):
+        """Raise :class:`UsageError` with argparse's message (one line, exit code 2)."""
+        raise UsageError(message)
 
 
 # Options that take a value which may be a negative number ("--x0 -1,2").
@@ -30,7 +33,7 @@ _VALUE_OPTIONS = tuple(
 _NEGATIVE = re.compile(r"^-(\d|\.\d|inf|nan)", re.IGNORECASE)
 
 
-def _join_negative_values(argv: Sequence[str]) -> list[str]:
+def join_negative_values(argv: Sequence[str]) -> list[str]:
     """Write ``--opt -1,2`` as ``--opt=-1,2`` so that argparse takes it as a value."""
     out: list[str] = []
     args = list(argv)
@@ -46,7 +49,7 @@ def _join_negative_values(argv: Sequence[str]) -> list[str]:
     return out
 
 
-def _plots_dir(path: str | None) -> str | None:
+def plots_dir(path: str | None) -> str | None:
     """Check (and create) a --plots directory before any computation."""
     if path is None:
         return None
@@ -61,36 +64,39 @@ def _plots_dir(path: str | None) -> str | None:
     return path
 
 
-def _progress(args) -> bool | None:
+def progress_flag(args) -> bool | None:
+    """Return the library's `progress` for the parsed options: False with ``--quiet``."""
     return False if getattr(args, "quiet", False) else None
 
 
-def _parse_param(text: str, option: str = "--param") -> tuple[str, float]:
+def parse_param(text: str, option: str = "--param") -> tuple[str, float]:
+    """Return ``(name, value)`` of a ``NAME=VALUE`` option (`option` names it in errors)."""
     name, sep, value = text.partition("=")
     if not sep or not name:
         raise ValueError(f"{option} must look like NAME=VALUE, got {text!r}")
     try:
-        return name.strip(), _number(value)
+        return name.strip(), number(value)
     except (ValueError, ZeroDivisionError):
         raise ValueError(
             f"{option} {name}: value must be a number or a fraction P/Q, got {value!r}"
         ) from None
 
 
-def _number(text: str) -> float:
+def number(text: str) -> float:
     """Read a number, or a fraction ``P/Q`` of two (an exponent such as ``1/3``)."""
     num, sep, den = text.partition("/")
     return float(num) / float(den) if sep else float(text)
 
 
-def _parse_floats(text: str, name: str) -> list[float]:
+def parse_floats(text: str, name: str) -> list[float]:
+    """Return the comma-separated numbers of option `name`."""
     try:
         return [float(v) for v in text.split(",")]
     except ValueError:
         raise ValueError(f"{name} must be comma-separated numbers, got {text!r}") from None
 
 
-def _parse_vary(text: str):
+def parse_vary(text: str):
     """``NAME=LOW:HIGH`` (uniform draw) or ``NAME=v1,v2,...`` (grid) for ``--vary``."""
     name, sep, value = text.partition("=")
     name = name.strip()
@@ -100,11 +106,11 @@ def _parse_vary(text: str):
         parts = value.split(":")
         if len(parts) != 2:
             raise ValueError(f"--vary {name}: a range is LOW:HIGH, got {value!r}")
-        return name, _low_high(parts, value, f"--vary {name}")
-    return name, _parse_floats(value, f"--vary {name}")
+        return name, low_high(parts, value, f"--vary {name}")
+    return name, parse_floats(value, f"--vary {name}")
 
 
-def _low_high(parts: list[str], value: str, what: str) -> tuple[float, float]:
+def low_high(parts: list[str], value: str, what: str) -> tuple[float, float]:
     """Return ``(LOW, HIGH)`` of ``LOW:HIGH`` split into `parts`; errors name `what`."""
     try:
         lo, hi = (float(v) for v in parts)
@@ -113,24 +119,25 @@ def _low_high(parts: list[str], value: str, what: str) -> tuple[float, float]:
     return lo, hi
 
 
-def _parse_range(text: str) -> tuple[str, tuple[float, float]]:
+def parse_range(text: str) -> tuple[str, tuple[float, float]]:
+    """Return ``(name, (low, high))`` of a ``NAME=LOW:HIGH`` option."""
     name, sep, value = text.partition("=")
     parts = value.split(":")
     if not sep or not name.strip() or len(parts) != 2:
         raise ValueError(f"--range must look like NAME=LOW:HIGH, got {text!r}")
-    return name.strip(), _low_high(parts, value, f"--range {name.strip()}")
+    return name.strip(), low_high(parts, value, f"--range {name.strip()}")
 
 
-def _add_journal(p, chunk: str) -> None:
+def add_journal(p, chunk: str) -> None:
     """Add ``--out FILE`` and ``--resume`` (a long job's journal) to a subcommand."""
     p.add_argument("--out", metavar="FILE", help=f"append each finished {chunk} to FILE")
     p.add_argument("--resume", action="store_true", help="continue the journal FILE of --out")
 
 
-def _add_audit_draws(p, names: str, example: str) -> None:
+def add_audit_draws(p, names: str, example: str) -> None:
     """Add an audit's ``--runs``, ``--seed``, ``--range`` and ``--param``.
 
-    :func:`_audit_ranges` reads them; `names` and `example` say what NAME can be.
+    :func:`audit_ranges` reads them; `names` and `example` say what NAME can be.
     """
     p.add_argument("--runs", type=int, required=True, help="number of runs N (>= 1)")
     p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
@@ -150,16 +157,16 @@ def _add_audit_draws(p, names: str, example: str) -> None:
     )
 
 
-def _audit_ranges(args) -> dict[str, tuple[float, float]]:
+def audit_ranges(args) -> dict[str, tuple[float, float]]:
     """Return the draws of ``--range`` with ``--param`` as draws of one value (an audit's)."""
-    ranges = dict(_parse_range(r) for r in args.range) if args.range else {}
-    for name, value in (_parse_param(t) for t in args.param):
+    ranges = dict(parse_range(r) for r in args.range) if args.range else {}
+    for name, value in (parse_param(t) for t in args.param):
         if name in ranges:
             raise ValueError(f"--param {name}: also given as --range; give one of them")
         ranges[name] = (value, value)  # a fixed override: a draw of one value
     return ranges
 
 
-def _given_backend(args) -> dict:
+def given_backend(args) -> dict:
     """Return ``{'backend': ...}`` when ``--backend`` is given, else {} (the study's own)."""
     return {} if args.backend is None else {"backend": args.backend}

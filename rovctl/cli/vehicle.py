@@ -16,12 +16,12 @@ from ..blocks.vehicles import VEHICLE_DESIGNS, ThrusterAllocation
 from ..core import validation as V
 from ..studies.vehicle_audit import vehicle_audit
 from .options import (
-    _add_audit_draws,
-    _add_journal,
-    _audit_ranges,
-    _given_backend,
-    _parse_param,
-    _progress,
+    add_audit_draws,
+    add_journal,
+    audit_ranges,
+    given_backend,
+    parse_param,
+    progress_flag,
 )
 
 _DEFAULTS = {
@@ -36,8 +36,8 @@ def _parse_gain(text: str) -> tuple[str, float | list[float]]:
     """``NAME=VALUE`` (every DOF) or ``NAME=v1,...,v6`` (x, y, z, phi, theta, psi)."""
     name, _, value = text.partition("=")
     if "," not in value:
-        return _parse_param(text, "--gain")
-    return name.strip(), [_parse_param(f"{name}={v}", "--gain")[1] for v in value.split(",")]
+        return parse_param(text, "--gain")
+    return name.strip(), [parse_param(f"{name}={v}", "--gain")[1] for v in value.split(",")]
 
 
 def _allocation(failed: str | None, thrusters: bool) -> ThrusterAllocation | None:
@@ -68,29 +68,29 @@ def _cmd_vehicle_audit(args) -> int:
         args.design,
         args.runs,
         args.seed,
-        ranges=_audit_ranges(args) or None,
+        ranges=audit_ranges(args) or None,
         gains=gains,
         allocation=_allocation(args.failed, args.thrusters),
         chunk_size=args.chunk_size,
-        progress=_progress(args),
+        progress=progress_flag(args),
         out=args.out,
         resume=args.resume,
         max_seconds=args.max_seconds,
         **{k: v for k, v in given.items() if v is not None},
-        **_given_backend(args),
+        **given_backend(args),
     )
     print(res.to_json() if args.format == "json" else res.format_text())
     return 0
 
 
-def _add_vehicle_audit(sub) -> None:
+def add_vehicle_audit(sub) -> None:
     """Add ``rovctl vehicle-audit`` to the subcommands."""
     a = sub.add_parser(
         "vehicle-audit",
         help="per-DOF bounds vs measured settling on the 6-DOF BlueROV2 over N runs",
     )
     a.add_argument("design", type=str.lower, choices=VEHICLE_DESIGNS)
-    _add_audit_draws(
+    add_audit_draws(
         a,
         "a pose such as vehicle_x, the current vehicle.Vc_N, a model value such as "
         "controller.m_hat",
@@ -140,5 +140,5 @@ def _add_vehicle_audit(sub) -> None:
         default=_DEFAULTS["chunk_size"],
         help=f"runs per batch (default {_DEFAULTS['chunk_size']})",
     )
-    _add_journal(a, "chunk")
+    add_journal(a, "chunk")
     a.set_defaults(func=_cmd_vehicle_audit)
