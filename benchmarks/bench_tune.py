@@ -20,7 +20,9 @@ machine is shared). Run: ``python benchmarks/bench_tune.py`` (about 6 min);
 ``--quick`` runs (c) on a 5 s horizon and scales its times by 4 (the cost per step of a
 batch does not depend on the horizon). ``--full`` runs instead (d): the whole
 30-generation tuning with the two-process pool, timed end to end (pool start, every
-generation, validation and baseline; about 10 min).
+generation, validation and baseline; about 10 min); ``--full --executor serial`` the same
+in one process on the default backend (the compiled engine over both cores: issue 20's
+target of 4 min).
 """
 
 import argparse
@@ -119,17 +121,27 @@ def main():
         action="store_true",
         help="(d) only: the whole 30-generation tuning with the process pool, timed end to end",
     )
+    ap.add_argument(
+        "--executor",
+        choices=("process", "serial"),
+        default="process",
+        help="(d)'s executor: a two-process pool (issue 12's target, 10 min) or serial, in "
+        "one process on the default backend (compiled: both cores; issue 20's target, 4 min)",
+    )
     args = ap.parse_args()
     warnings.simplefilter("ignore", rovctl.TheoremConditionWarning)
     if args.full:
-        t0 = time.perf_counter()
-        _, _, _, res = tuning(30, T_FINAL, "process")
-        wall = time.perf_counter() - t0
+        t0, c0 = time.perf_counter(), time.process_time()
+        _, _, _, res = tuning(30, T_FINAL, args.executor)
+        wall, cpu = time.perf_counter() - t0, time.process_time() - c0
+        target = 600 if args.executor == "process" else 240
+        where = "process pool (2)" if args.executor == "process" else "serial"
         print(
             f"(d) thesis-case tuning, 30 generations x population 15 x {N_SCEN} scenarios, "
-            f"{T_FINAL:g} s at {DT:g} s, process pool (2): {wall / 60:.2f} min wall "
-            f"({res.n_runs} runs, {len(res.history) - 1} generations)   target <= 10 min: "
-            f"{'met' if wall <= 600 else 'NOT met'}"
+            f"{T_FINAL:g} s at {DT:g} s, {where}: {wall / 60:.2f} min wall, "
+            f"{cpu / 60:.2f} min CPU of this process "
+            f"({res.n_runs} runs, {len(res.history) - 1} generations)   "
+            f"target <= {target / 60:g} min: {'met' if wall <= target else 'NOT met'}"
         )
         print(res.format_text())
         return
