@@ -105,7 +105,7 @@ class SampledStructure(NamedTuple):
     Attributes
     ----------
     key : tuple
-        Hashable; the user's systems compared by identity (:class:`Static`).
+        Hashable; the user's systems compared by identity (``Static``).
     dt : float
         The step every sample time of the structure is a whole multiple of, s: the
         program's series and tables hold the samples of this step

@@ -5,7 +5,7 @@ A subsystem with no inputs and no states computes its outputs from ``t`` only: a
 :func:`rovctl.blocks.reference` of a user's ``np.sin``, a user's ``control.nlsys`` whose
 output function calls NumPy. Its outputs do not depend on the loop, so the compiled
 engine does with it what it does with a callable input ``f(t)``: it evaluates it on the
-host, with the NumPy engine's own kernel (:func:`rovctl.engine.evaluation.scalar_kernels`),
+host, with the NumPy engine's own kernel (``rovctl.engine.evaluation.scalar_kernels``),
 at every time the NumPy engine evaluates it, and the program reads the table
 (:func:`time_tables`), an input of the program like the parameters. Inside the program
 the block is a pass-through of extra external inputs (:func:`wired`).
@@ -274,7 +274,7 @@ def substep_times(grid, sampling) -> np.ndarray:
 def time_tables(parts, params: list, times: np.ndarray) -> np.ndarray:
     """Return the outputs of time-only subsystems at given times, evaluated on the host.
 
-    Each by its one-run kernel (:func:`rovctl.engine.evaluation.scalar_kernels`: a
+    Each by its one-run kernel (``rovctl.engine.evaluation.scalar_kernels``: a
     block's own, a ``control.nlsys``'s ``outfcn``) with :data:`rovctl.core.backend.SCALAR`.
 
     Parameters
@@ -288,7 +288,7 @@ def time_tables(parts, params: list, times: np.ndarray) -> np.ndarray:
 
     Returns
     -------
-    numpy.ndarray, shape (n_outputs, *times.shape)
+    numpy.ndarray, shape (n_outputs, ...)
         The outputs stacked in the order of `parts`.
     """
     rows = []
