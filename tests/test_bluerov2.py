@@ -589,7 +589,7 @@ def test_bad_thruster_geometry_and_lag_are_refused():
         allocation_matrix(directions=dirs)
     with pytest.raises(ValueError, match="tau_thr must be > 0"):
         thruster_lag(0.0)
-    with pytest.raises(ValueError, match="f_min must be < 0"):
+    with pytest.raises(ValueError, match="f_min < 0 < f_max"):
         thruster_lag(f_min=0.0)
 
 

@@ -16,6 +16,8 @@ Measurement rules (:mod:`rovctl.core.measures`)
     offline criteria and the batch engine's recorder share.
 Progress (:mod:`rovctl.core.progress`)
     progress_bar.
+Bounded least squares (:mod:`rovctl.core.box_qp`)
+    BoxLeastSquares -- the thrust allocation's bounded step, one kernel for every engine.
 Configuration (:mod:`rovctl.core.config`)
     defaults, set_defaults, reset_defaults -- the default backend (``ROVCTL_BACKEND``).
 """

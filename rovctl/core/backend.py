@@ -2,8 +2,9 @@
 
 Every equation in rovctl is written once, against a small namespace ``m`` that provides
 ``sin``, ``cos``, ``sign``, ``where(cond, a, b)``, ``clip(v, lo, hi)``, ``round(v)``
-(halves to even), ``power(x, a)`` (``x ** a`` for ``x >= 0``) and ``number(v)`` (a value
-as the backend's number). Three namespaces exist:
+(halves to even), ``power(x, a)`` (``x ** a`` for ``x >= 0``), ``take(table, index,
+axis)`` (entries of a constant table at integer indices, :func:`numpy.take`) and
+``number(v)`` (a value as the backend's number). Three namespaces exist:
 
 * :data:`SCALAR` works on Python floats with :mod:`math` (the fast path used inside
   :func:`control.input_output_response`, where each block sees one state vector),
@@ -67,6 +68,7 @@ SCALAR = SimpleNamespace(
     clip=_clip_scalar,
     round=_round_scalar,
     power=operator.pow,
+    take=lambda a, i, axis: np.take(a, int(i), axis=axis),
     number=float,
 )
 """Backend for one run: Python floats and :mod:`math`."""
@@ -112,7 +114,7 @@ class SampledSequence:
 
 SCALAR.sequence = lambda seq, t: seq.at(t)
 
-_ARRAY_FUNCTIONS = ("sin", "cos", "sign", "where", "clip", "round")
+_ARRAY_FUNCTIONS = ("sin", "cos", "sign", "where", "clip", "round", "take")
 """The functions of a namespace ``m`` taken by name from an array module (NumPy, JAX)."""
 
 
@@ -217,7 +219,7 @@ def jax_namespace() -> SimpleNamespace:
     """Return the compiled backend: the namespace ``m`` over :mod:`jax.numpy`.
 
     The same functions as :data:`SCALAR` and :data:`ARRAY` (``sin``, ``cos``, ``sign``,
-    ``where``, ``clip``, ``round``, ``number``; ``time`` is itself), for equations traced
+    ``where``, ``clip``, ``round``, ``take``, ``number``; ``time`` is itself), for equations traced
     into a compiled program. Values are float64 inside the compiled engine's x64 scope.
 
     Returns
@@ -308,6 +310,7 @@ class MemoArray:
     clip = staticmethod(np.clip)
     round = staticmethod(np.round)
     power = staticmethod(np.power)
+    take = staticmethod(np.take)
     number = staticmethod(float)
     time = SCALAR
 

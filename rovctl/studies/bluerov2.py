@@ -260,8 +260,7 @@ def sampled_vehicle_loop(
     params = {"Vc_N": vc[0], "Vc_E": vc[1], "Vc_D": vc[2]}
     params |= {f"eff_{i + 1}": 0.0 for i in np.flatnonzero(alloc.failed)}
     vehicle = bluerov2_heavy(actuation="thrusters", accelerations=True, x0=x0, params=params)
-    lo, hi = float(np.min(alloc.f_min)), float(np.max(alloc.f_max))
-    parts = [vehicle, thruster_lag(lag, n=n, f_min=lo, f_max=hi)]
+    parts = [vehicle, thruster_lag(lag, n=n, f_min=alloc.f_min, f_max=alloc.f_max)]
     parts.append(vehicle_reference() if reference is None else reference)
     world = assemble_by_name(parts, None, None, parts, "world")
     world_d = discretize(world, Ts, method="ode4", substeps=substeps, name="world")
@@ -367,12 +366,11 @@ def reproduce_bluerov2(
         Progress bar on stderr (default: when stderr is a terminal).
     backend : {'numpy', 'jax', 'auto'} or None, default 'numpy'
         The engine of the runs (:func:`rovctl.simulate_batch`'s `backend`; None: the
-        configured default). NumPy by default, as measured (docs/vehicles.rst): the
-        helix's and the lawnmower's references compile (tabulated on the host,
-        :mod:`rovctl.engine.compiled_tables`) and so does the thrusters' lag, but the
-        allocation does not -- :class:`~rovctl.blocks.ThrusterAllocation`'s
-        box-constrained least squares is SciPy's BVLS -- so ``'jax'`` raises naming block
-        ``'allocator'`` and ``'auto'`` runs NumPy with one warning per loop.
+        configured default). Every loop of the study compiles (the references
+        tabulated on the host, :mod:`rovctl.engine.compiled_tables`; the lag; the
+        allocation, :class:`~rovctl.blocks.ThrusterAllocation`'s one kernel), but NumPy
+        stays the default, as measured (docs/vehicles.rst): on one design's subset the
+        compiled engine, its compilation included, cost about as much CPU as NumPy.
 
     Returns
     -------

@@ -605,6 +605,34 @@ def test_the_thruster_lag_compiles_and_saturates_as_in_numpy():
     assert got.signal("f2").min() > -10.0
 
 
+def test_the_thrust_allocator_compiles_and_equals_numpy(quiet):
+    # the allocation (pseudo-inverse, and the bounded active-set step once a force leaves
+    # its box) into the per-thruster lag, one thruster failed, asymmetric boxes: a wrench
+    # that grows from well inside the box to beyond it, on both engines
+    from rovctl.blocks.loops import assemble_by_name
+    from rovctl.blocks.vehicles import ThrusterAllocation, thrust_allocator, thruster_lag
+
+    failed = [False] * 4 + [True] + [False] * 3
+    alloc = ThrusterAllocation(f_min=-40.2, f_max=[51.5] * 7 + [30.0], failed=failed)
+    blocks = [thrust_allocator(alloc), thruster_lag(0.03, f_min=alloc.f_min, f_max=alloc.f_max)]
+    loop = assemble_by_name(blocks, None, None, blocks, "alloc_loop")
+    amp = [120.0, 90.0, 200.0, 12.0, 10.0, 25.0]
+    inputs = {
+        f"tau_{w}": (lambda t, a=a, i=i: a * (0.1 + 3.0 * t) * np.sin(9.0 * t + i))
+        for i, (w, a) in enumerate(zip("XYZKMN", amp, strict=True))
+    }
+    got, want = _both(
+        loop, 0.5, dt=1e-2, inputs=inputs, x0={"thrusters_f1": [0.0, 3.0]}, progress=False
+    )
+    commands = np.stack([want.signal(f"f{i}_c") for i in range(1, 9)])
+    assert np.all(commands[4] == 0.0) and np.all(got.signal("f5_c") == 0.0)
+    at_limit = np.isclose(commands, 51.5, atol=1e-9) | np.isclose(commands, -40.2, atol=1e-9)
+    at_limit[7] |= np.isclose(commands[7], 30.0, atol=1e-9)
+    share = at_limit.any(axis=0).mean(axis=-1)  # 0.76 of the samples
+    assert not at_limit[:, :, 0].any() and np.all((share > 0.3) & (share < 0.9))  # both cases
+    assert commands[7].max() <= 30.0  # thruster 8's own box
+
+
 def _gpus() -> list:
     try:
         return jax.devices("gpu")

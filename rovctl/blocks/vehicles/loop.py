@@ -418,8 +418,7 @@ def vehicle_loop(
         n = allocation.matrix.shape[1]
         src = alloc
         if lag is not None:
-            lo, hi = float(np.min(allocation.f_min)), float(np.max(allocation.f_max))
-            src = thruster_lag(lag, n=n, f_min=lo, f_max=hi)
+            src = thruster_lag(lag, n=n, f_min=allocation.f_min, f_max=allocation.f_max)
             blocks.append(src)
             for i in range(n):
                 link(src, f"f{i + 1}_c", alloc, f"f{i + 1}_c")

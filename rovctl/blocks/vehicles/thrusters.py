@@ -39,13 +39,14 @@ rule of "a thruster at its limit" that the study, the audit and
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 
 import numpy as np
-from scipy.optimize import lsq_linear
 
 from ...core import validation as V
-from ...core.backend import SCALAR
+from ...core.backend import ARRAY, SCALAR
+from ...core.box_qp import BoxLeastSquares
 from ..block import Block, signal_names
 from .fossen import DOF_NAMES, cross
 
@@ -277,14 +278,32 @@ class ThrusterAllocation:
        :math:`\tau` when :math:`B_h` spans the six DOFs, the best least-squares fit when
        it does not.
     3. If a force leaves its box :math:`[f_{min,i}, f_{max,i}]`: :math:`f =
-       \arg\min_{f_{min} \le f \le f_{max}} \|B_hf - \tau\|^2 + \mu^2\|f\|^2`
-       (:func:`scipy.optimize.lsq_linear`, bounded-variable least squares), with
+       \arg\min_{f_{min} \le f \le f_{max}} \|B_hf - \tau\|^2 + \mu^2\|f\|^2`, with
        :math:`\mu` = :data:`ALLOCATION_REGULARISATION`: box-constrained least squares,
        made unique by the small penalty on force. For a :math:`\tau` the box can give
        (:math:`\tau = B_hf^*` with :math:`f^*` in the box), comparing the optimum with
        :math:`f^*` bounds the error: :math:`\|B_hf - \tau\| \le \mu\|f^*\|`. Otherwise it
        is the closest wrench the box allows.
     4. The result is clipped to the box (removes the solver's rounding).
+
+    Step 3 is :class:`rovctl.core.box_qp.BoxLeastSquares`: a primal active-set method for
+    the box-constrained, strictly convex QP (Nocedal & Wright 2006, Algorithm 16.3; the
+    bounded-variable least squares of Stark & Parker 1995), started at the clipped
+    pseudo-inverse, with :math:`3n` iterations (24 for the Heavy) and its optimality
+    checked after them; its subspace solutions are tabulated when the allocation is
+    made, one per set of free thrusters. The whole rule is one kernel, :meth:`forces`,
+    written against the backend namespace ``m``: the same algorithm on one run, on a
+    batch (NumPy) and in the compiled engine (JAX). Over thousands of random wrenches
+    inside and far outside the box, healthy and with one or two failed thrusters, the
+    method needed at most 8 iterations (``tests/test_box_qp.py``); a wrench where the
+    optimality check fails after the iterations gets NaN forces, so that a simulation
+    stops with :class:`rovctl.core.SimulationError`, and a call raises
+    ``RuntimeError``. The forces are the exact optimum to about :math:`10^{-12}` N
+    (checked in rational arithmetic); :func:`scipy.optimize.lsq_linear`'s BVLS, used
+    before, can leave a null vector of :math:`B_h` (a combination of thrusters that
+    gives no wrench) up to tens of newtons from the optimum when the box cannot give the
+    wrench: the wrench it gives is the same to :math:`10^{-9}`, the share between the
+    thrusters is not.
 
     Parameters
     ----------
@@ -305,6 +324,8 @@ class ThrusterAllocation:
         :math:`B_h^+`, zero rows for failed thrusters.
     rank : int
         Rank of :math:`B_h`: 6 when the healthy thrusters span every DOF.
+    solver : rovctl.core.box_qp.BoxLeastSquares or None
+        Step 3 for the healthy thrusters (None when every thruster has failed).
     lost_dofs : tuple of str
         The DOFs (``'surge'`` ... ``'yaw'``) whose pure unit wrench the healthy
         thrusters cannot give (empty when ``rank == 6``). Losing one wrench direction
@@ -314,7 +335,8 @@ class ThrusterAllocation:
     Raises
     ------
     ValueError
-        For a matrix that is not (6, n) and finite, limits with ``f_min >= 0`` or
+        For a matrix that is not (6, n) and finite or has more than 12 healthy columns
+        (:data:`rovctl.core.box_qp.MAX_VARIABLES`), limits with ``f_min >= 0`` or
         ``f_max <= 0``, or a mask of the wrong length.
 
     Examples
@@ -354,6 +376,14 @@ class ThrusterAllocation:
         self.rank = int(np.linalg.matrix_rank(self._bh)) if healthy.any() else 0
         reach = b @ self.pinv  # projector onto the range of B_h
         self.lost_dofs = tuple(d for i, d in enumerate(DOF_NAMES) if abs(reach[i, i] - 1.0) > 1e-9)
+        self._healthy = np.flatnonzero(healthy)
+        self._pinv_h = self.pinv[healthy]
+        self._box = (lo[healthy][:, None], hi[healthy][:, None])
+        self.solver = (
+            BoxLeastSquares(self._bh, ALLOCATION_REGULARISATION, lo[healthy], hi[healthy])
+            if healthy.any()
+            else None
+        )
 
     def __call__(self, tau: Sequence[float] | np.ndarray) -> np.ndarray:
         r"""Return the thruster forces for a wrench (or for each column of several).
@@ -372,12 +402,60 @@ class ThrusterAllocation:
         if t.shape[0] != 6 or t.ndim > 2:
             raise ValueError(f"tau must have shape (6,) or (6, k), got {t.shape}")
         cols = t.reshape(6, -1)
-        f = self.pinv @ cols
-        lo, hi = self.f_min[:, None], self.f_max[:, None]
-        out = np.flatnonzero(np.any((f < lo) | (f > hi), axis=0))
-        for j in out:
-            f[:, j] = self._bounded(cols[:, j])
-        return np.clip(f, lo, hi).reshape((-1, *t.shape[1:]))
+        rows = self.forces(list(cols), ARRAY)
+        f = np.vstack([np.broadcast_to(r, (cols.shape[1],)) for r in rows])
+        bad = np.flatnonzero(np.isnan(f).any(axis=0))
+        if bad.size:
+            raise RuntimeError(
+                f"the allocation did not reach its optimum within "
+                f"{self.solver.iterations} iterations for tau = {cols[:, bad[0]].tolist()} "
+                f"(column {bad[0]}); please report this wrench"
+            )
+        return f.reshape((-1, *t.shape[1:]))
+
+    def forces(self, tau: Sequence, m) -> list:
+        r"""Return the rule's forces for a wrench given as six signals: the kernel.
+
+        Written once against the backend namespace ``m`` (:mod:`rovctl.core.backend`):
+        NumPy arrays over runs (:data:`~rovctl.core.backend.ARRAY`), or :mod:`jax.numpy`
+        in the compiled engine; the signals of one run (floats) go through
+        :data:`~rovctl.core.backend.ARRAY` as arrays of one entry. No Python branch on a
+        value: the pseudo-inverse (step 2) and the bounded solution (step 3, a fixed
+        number of iterations) are both computed and the one the rule asks for is kept.
+        On the host (NumPy arrays) step 3 is skipped when no run needs it, and
+        :meth:`~rovctl.core.box_qp.BoxLeastSquares.solve` stops once every run is at its
+        optimum: the same numbers, sooner.
+
+        Parameters
+        ----------
+        tau : sequence of 6 signals
+            :math:`X, Y, Z, K, M, N`, N and N m: floats or arrays of one shape (runs).
+        m : namespace
+            The backend.
+
+        Returns
+        -------
+        list of n signals
+            The forces, N, in the box; exactly 0 for a failed thruster; NaN where step 3
+            did not reach its certified optimum (:class:`ThrusterAllocation`).
+        """
+        unit = np.eye(6)
+        t = sum(unit[:, j : j + 1] * tau[j] for j in range(6))  # (6, runs), exact
+        zero = 0.0 * t[0]
+        if self.solver is None:
+            return [zero] * self.matrix.shape[1]
+        lo, hi = self._box
+        f0 = self._pinv_h @ t
+        unsaturated = ((f0 >= lo) & (f0 <= hi)).all(axis=0)
+        if isinstance(f0, np.ndarray) and unsaturated.all():
+            f = m.clip(f0, lo, hi)  # the host skips step 3 where no run needs it
+        else:
+            fb, ok = self.solver.solve(t, m.clip(f0, lo, hi), m)
+            f = m.clip(m.where(unsaturated, f0, m.where(ok, fb, math.nan)), lo, hi)
+        out = [zero] * self.matrix.shape[1]
+        for k, i in enumerate(self._healthy):
+            out[i] = f[k]
+        return out
 
     def saturated_share(
         self, forces: Sequence[Sequence[float]] | np.ndarray
@@ -398,18 +476,6 @@ class ThrusterAllocation:
             A float for ``(n, N)``, else shape ``forces.shape[1:-1]``.
         """
         return saturated_share(forces, self.f_min, self.f_max, failed=self.failed)
-
-    def _bounded(self, tau: np.ndarray) -> np.ndarray:
-        """Step 3 of the rule for one wrench."""
-        healthy = ~self.failed
-        k = int(healthy.sum())
-        mu = ALLOCATION_REGULARISATION
-        a = np.vstack([self._bh, mu * np.eye(k)])
-        rhs = np.concatenate([tau, np.zeros(k)])
-        res = lsq_linear(a, rhs, bounds=(self.f_min[healthy], self.f_max[healthy]), method="bvls")
-        f = np.zeros(self.matrix.shape[1])
-        f[healthy] = res.x
-        return f
 
 
 def allocate(
@@ -455,34 +521,40 @@ def _indexed(pattern: str, n: int) -> list[str]:
     return [pattern.format(i=i + 1) for i in range(n)]
 
 
-def _clip(v, lo, hi, m):
-    """Return ``v`` clipped to ``[lo, hi]`` for backend ``m``."""
-    return min(max(v, lo), hi) if m is SCALAR else m.clip(v, lo, hi)
+def _lag_limits(n: int) -> tuple[list[str], list[str]]:
+    """Return the lag's parameter names of each thruster's limits, ``f1_min ...``."""
+    return _indexed("f{i}_min", n), _indexed("f{i}_max", n)
 
 
-def _validate_lag(p) -> None:
-    V.positive("tau_thr", p["tau_thr"])
-    V.positive("f_max", p["f_max"])
-    if V.finite("f_min", p["f_min"]) >= 0.0:
-        raise ValueError(f"f_min must be < 0 (a thruster pushes both ways), got {p['f_min']!r}")
+def _lag_validator(n: int):
+    lows, highs = _lag_limits(n)
+
+    def validate(p) -> None:
+        V.positive("tau_thr", p["tau_thr"])
+        for lo, hi in zip(lows, highs, strict=True):
+            V.positive(hi, p[hi])
+            if V.finite(lo, p[lo]) >= 0.0:
+                raise ValueError(f"{lo} must be < 0 (a thruster pushes both ways), got {p[lo]!r}")
+
+    return validate
 
 
 def thruster_lag(
     tau: float = T200_LAG_S,
     *,
     n: int = 8,
-    f_min: float = -T200_REVERSE_N,
-    f_max: float = T200_REVERSE_N,
+    f_min: float | Sequence[float] = -T200_REVERSE_N,
+    f_max: float | Sequence[float] = T200_REVERSE_N,
     name: str = "thrusters",
     inputs: Sequence[str] | None = None,
     outputs: Sequence[str] | None = None,
 ) -> Block:
     r"""Return n thrusters with force limits and a first-order lag.
 
-    :math:`\tau_t\dot f = \mathrm{sat}(f_c) - f`, per thruster.
+    :math:`\tau_t\dot f_i = \mathrm{sat}_i(f_{c,i}) - f_i`, per thruster.
 
-    Each thruster's force follows its command :math:`f_c` clipped to
-    :math:`[f_{min}, f_{max}]` with time constant :math:`\tau_t`; forces start at 0.
+    Each thruster's force follows its command :math:`f_{c,i}` clipped to its own box
+    :math:`[f_{min,i}, f_{max,i}]` with time constant :math:`\tau_t`; forces start at 0.
 
     Parameters
     ----------
@@ -490,9 +562,11 @@ def thruster_lag(
         Time constant :math:`\tau_t`, s; > 0. Parameter ``tau_thr``.
     n : int, default 8
         Number of thrusters, >= 1.
-    f_min, f_max : float
-        Force limits, N, ``f_min < 0 < f_max``; default :math:`\mp` :data:`T200_REVERSE_N`.
-        Parameters ``f_min``, ``f_max``.
+    f_min, f_max : float or sequence of n floats
+        Each thruster's limits, N, ``f_min < 0 < f_max`` (one number: the same for all);
+        default :math:`\mp` :data:`T200_REVERSE_N` (:attr:`ThrusterAllocation.f_min`,
+        :attr:`ThrusterAllocation.f_max` give an allocation's). Parameters ``f1_min``
+        ... ``fn_min``, ``f1_max`` ... ``fn_max``.
     name : str, default 'thrusters'
         System name.
     inputs : list of n str, optional
@@ -508,23 +582,34 @@ def thruster_lag(
     Raises
     ------
     ValueError
-        If ``tau`` or ``f_max`` is not > 0, ``f_min`` is not < 0, or ``n < 1``.
+        If ``tau`` is not > 0, a limit is not finite, ``f_min`` is not < 0 or ``f_max``
+        not > 0, the limits do not have n entries, or ``n < 1``.
 
     Examples
     --------
-    >>> lag = thruster_lag(0.1, n=2, f_max=10.0, f_min=-10.0)
+    >>> lag = thruster_lag(0.1, n=2, f_max=[10.0, 20.0], f_min=-10.0)
     >>> lag.dynamics(0.0, [0.0, 1.0], [50.0, 1.0]).tolist()  # clipped to 10 N; at rest
     [100.0, 0.0]
     """
     n = V.integer("n", n, minimum=1)
     inputs = signal_names("inputs", inputs, _indexed("f{i}_c", n))
     outputs = signal_names("outputs", outputs, _indexed("f{i}", n))
-    params = {"tau_thr": tau, "f_min": f_min, "f_max": f_max}
-    _validate_lag(params)
+    lo, hi = _limits("f_min", f_min, n), _limits("f_max", f_max, n)
+    if np.any(lo >= 0.0) or np.any(hi <= 0.0):
+        raise ValueError(
+            "thruster limits must satisfy f_min < 0 < f_max (a thruster pushes both ways), "
+            f"got f_min = {lo.tolist()}, f_max = {hi.tolist()}"
+        )
+    lows, highs = _lag_limits(n)
+    params = {"tau_thr": tau}
+    params |= {k: float(v) for k, v in zip(lows, lo, strict=True)}
+    params |= {k: float(v) for k, v in zip(highs, hi, strict=True)}
+    validator = _lag_validator(n)
+    validator(params)
 
     def dynamics(t, x, u, p, m):
-        lo, hi, tc = p["f_min"], p["f_max"], p["tau_thr"]
-        return [(_clip(u[i], lo, hi, m) - x[i]) / tc for i in range(n)]
+        tc = p["tau_thr"]
+        return [(m.clip(u[i], p[lows[i]], p[highs[i]]) - x[i]) / tc for i in range(n)]
 
     return Block(
         dynamics,
@@ -534,7 +619,7 @@ def thruster_lag(
         outputs=outputs,
         states=list(outputs),
         name=name,
-        validator=_validate_lag,
+        validator=validator,
     )
 
 
@@ -581,9 +666,9 @@ def thrust_allocator(
     outputs = signal_names("outputs", outputs, _indexed("f{i}_c", n))
 
     def output(t, x, u, p, m):
-        if m is SCALAR:
-            return [float(v) for v in alloc(np.array(u, dtype=float))]
-        return list(alloc(np.vstack(np.broadcast_arrays(*u))))
+        if m is SCALAR:  # one run: the same kernel on arrays of one entry
+            return [float(v[0]) for v in alloc.forces(list(u), ARRAY)]
+        return alloc.forces(list(u), m)
 
     return Block(
         None,
