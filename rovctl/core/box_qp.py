@@ -42,18 +42,26 @@ tested at the point (free variables :math:`|\nabla_i| \le 10^{-9}s`, held ones w
 right sign to the same tolerance, :math:`s` the scale of the gradient of that column);
 where they fail, :meth:`BoxLeastSquares.solve` says so in its second result, and its
 users return NaN there, never a force that is not the optimum (a simulation then stops
-with :class:`rovctl.core.SimulationError`). ``tests/test_box_qp.py`` counts the
+with :class:`rovctl.core.SimulationError`). ``tests/test_allocation.py`` counts the
 iterations used over random problems.
 
 Accuracy. The table makes the subspace solution a product of a fixed matrix and a
 vector, the same numbers on every engine. Forming :math:`H` instead would square the
 condition number of :math:`[A;\ \mu I]`: with :math:`\mu = 10^{-6}` and a free set whose
 columns are dependent (the BlueROV2 Heavy's thrusters have two exact null vectors), the
-normal equations lose :math:`10^{-2}` N. A singular value of :math:`A_F` at or below the
-numerical rank tolerance of :func:`numpy.linalg.matrix_rank` is taken as the exact zero it
-rounds (its direction gets no force, which is the exact minimiser for a zero singular
-value); :func:`scipy.optimize.lsq_linear` keeps it and can differ from the exact
-optimum there by :math:`10^{-2}` N when the box cannot give the wrench.
+normal equations missed the exact optimum by up to :math:`10^{-3}` N on random wrenches
+beyond the box. A singular value of :math:`A_F` at or below the numerical rank tolerance
+of :func:`numpy.linalg.matrix_rank` is taken as the exact zero it rounds (its direction
+gets no force, the exact minimiser for a zero singular value). The multiplier of a held
+variable :math:`i` is computed as :math:`\nabla_i = -w_i^Tr + \mu^2(f_i - c_i^Tx_F)`,
+where :math:`a_i = A_Fc_i + w_i` splits its column into the range of :math:`A_F` and the
+rest (tabulated too): for a column in that range (:math:`w_i = 0`, as for a thruster
+of a null vector) the sign is decided by the :math:`\mu^2` term alone, which the
+gradient :math:`A^T(Ax - t)` would bury under the rounding of a large residual. So the
+point reached is the regularised optimum, not only a least-squares point in the box:
+:func:`scipy.optimize.lsq_linear`'s BVLS stops at such points, a null vector of
+:math:`A` up to tens of newtons from the optimum for the Heavy (``tests/test_allocation.py``
+checks against exact rational arithmetic).
 """
 
 from __future__ import annotations

@@ -295,7 +295,7 @@ class ThrusterAllocation:
     written against the backend namespace ``m``: the same algorithm on one run, on a
     batch (NumPy) and in the compiled engine (JAX). Over thousands of random wrenches
     inside and far outside the box, healthy and with one or two failed thrusters, the
-    method needed at most 8 iterations (``tests/test_box_qp.py``); a wrench where the
+    method needed at most 8 iterations (``tests/test_allocation.py``); a wrench where the
     optimality check fails after the iterations gets NaN forces, so that a simulation
     stops with :class:`rovctl.core.SimulationError`, and a call raises
     ``RuntimeError``. The forces are the exact optimum to about :math:`10^{-12}` N
