@@ -10,6 +10,7 @@ exact optimum (it can leave a null vector of B tens of newtons off, module text 
 rovctl.core.box_qp).
 """
 
+import itertools
 from fractions import Fraction
 
 import numpy as np
@@ -143,19 +144,32 @@ def test_one_run_and_a_batch_give_the_same_forces():
 
 
 def test_iterations_needed_and_the_unconverged_case():
-    # the fixed count, 3n = 24, against what the random wrenches need: at most 8 (the
-    # measured maximum over the layouts above), so 8 iterations certify all of them
-    alloc = ThrusterAllocation()
+    # the fixed count, 3n = 24, against what wrenches need: every layout with at most two
+    # failed thrusters (37), random asymmetric boxes, wrenches from 0.05 to 100 times a
+    # typical controller's: 12 iterations certify every saturated one (the most needed,
+    # measured over 17,069 such wrenches, was 10)
     rng = np.random.default_rng(8)
-    tau = _wrenches(rng, alloc, 400)
+    layouts = [()] + [(i,) for i in range(8)] + list(itertools.combinations(range(8), 2))
+    count = 0
+    for failed in layouts:
+        lo, hi = -rng.uniform(20, 45, 8), rng.uniform(30, 55, 8)
+        alloc = ThrusterAllocation(f_min=lo, f_max=hi, failed=[i in failed for i in range(8)])
+        assert alloc.solver.iterations == 3 * (8 - len(failed))
+        h = ~alloc.failed
+        size = np.exp(rng.uniform(np.log(0.05), np.log(100.0), 60))
+        tau = rng.normal(size=(6, 60)) * np.array([[100, 100, 150, 15, 15, 20]]).T * size
+        f0 = alloc.pinv[h] @ tau
+        sat = np.any((f0 < lo[h, None]) | (f0 > hi[h, None]), axis=0)
+        qp = BoxLeastSquares(alloc.matrix[:, h], MU, lo[h], hi[h], iterations=12)
+        _, ok = qp.solve(tau[:, sat], np.clip(f0[:, sat], lo[h, None], hi[h, None]), ARRAY)
+        assert ok.all(), failed
+        count += sat.sum()
+    assert count > 1500
+    # too few iterations: not certified, and the allocation says so instead of a force
+    alloc = ThrusterAllocation()
+    tau = _wrenches(rng, alloc, 200)
     b = alloc.matrix
     start = np.clip(alloc.pinv @ tau, -L, L)
-    assert alloc.solver.iterations == 24
-    _, ok = BoxLeastSquares(b, MU, -L * np.ones(8), L * np.ones(8), iterations=8).solve(
-        tau, start, ARRAY
-    )
-    assert ok.all()
-    # too few iterations: not certified, and the allocation says so instead of a force
     short = BoxLeastSquares(b, MU, -L * np.ones(8), L * np.ones(8), iterations=1)
     _, ok1 = short.solve(tau, start, ARRAY)
     assert 0 < (~ok1).sum()

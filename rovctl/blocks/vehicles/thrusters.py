@@ -293,9 +293,10 @@ class ThrusterAllocation:
     checked after them; its subspace solutions are tabulated when the allocation is
     made, one per set of free thrusters. The whole rule is one kernel, :meth:`forces`,
     written against the backend namespace ``m``: the same algorithm on one run, on a
-    batch (NumPy) and in the compiled engine (JAX). Over thousands of random wrenches
-    inside and far outside the box, healthy and with one or two failed thrusters, the
-    method needed at most 8 iterations (``tests/test_allocation.py``); a wrench where the
+    batch (NumPy) and in the compiled engine (JAX). Over 17,069 random wrenches beyond
+    the box (up to 100 times), healthy and with every one or two failed thrusters, random
+    asymmetric boxes, the method needed at most 10 iterations (``tests/test_allocation.py``
+    checks that 12 suffice for a sample); a wrench where the
     optimality check fails after the iterations gets NaN forces, so that a simulation
     stops with :class:`rovctl.core.SimulationError`, and a call raises
     ``RuntimeError``. The forces are the exact optimum to about :math:`10^{-12}` N
