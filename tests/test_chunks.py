@@ -119,3 +119,40 @@ def test_warnings_are_kept_in_their_chunk_record():
     )
     assert recs[0]["warnings"] == []
     assert recs[1]["warnings"] == [["UserWarning", False, "chunk one warns"]]
+
+
+def test_the_simulation_ahead_keeps_its_warnings_with_its_own_chunk():
+    # chunk 1 is simulated on the second thread during chunk 0's analysis; its warning
+    # belongs to chunk 1, and a warning outside any chunk's work goes where it went before
+    released = threading.Event()
+
+    def simulate(sl, guard):
+        if sl.start == 2:
+            warnings.warn("from chunk one's simulation", UserWarning, stacklevel=1)
+            released.set()
+        return sl.start
+
+    def analyse(sl, raw):
+        if raw == 0:
+            assert released.wait(10.0)
+        return {"runs": [raw]}
+
+    with warnings.catch_warnings(record=True) as outside:
+        warnings.simplefilter("always")
+        gen = journaled_chunks(
+            FakeJournal(),
+            4,
+            2,
+            simulate=simulate,
+            analyse=analyse,
+            overlap=True,
+            record_warnings=True,
+        )
+        recs = []
+        for rec in gen:
+            recs.append(rec)
+            if rec["chunk"] == 0:
+                warnings.warn("between chunks", UserWarning, stacklevel=1)
+    assert recs[0]["warnings"] == []
+    assert recs[1]["warnings"] == [["UserWarning", False, "from chunk one's simulation"]]
+    assert [str(w.message) for w in outside] == ["between chunks"]

@@ -148,10 +148,12 @@ def _saturation(response, allocation, f_max) -> float | None:
         raise TypeError(f"allocation must be a ThrusterAllocation, got {allocation!r}")
     labels = list(response.output_labels)
     names = [y for y in labels if y.startswith("f") and y.endswith("_c") and y[1:-2].isdigit()]
-    names = names or [y for y in labels if y.startswith("f") and y[1:].isdigit()]
     given = "allocation" if f_max is None else "f_max"
-    if not names:
-        raise ValueError(f"{given} given, but the response has no thruster outputs f1_c ... / f1")
+    if not names:  # the lagged forces f1 ... only approach the limits: the commands decide
+        raise ValueError(
+            f"{given} given, but the response has no thruster outputs f1_c ... (the "
+            "allocation's commands; keep them with outputs=[..., 'f1_c', ...])"
+        )
     forces = np.array([_series(response, y) for y in names])
     if allocation is not None:
         if len(names) != allocation.matrix.shape[1]:

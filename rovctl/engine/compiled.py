@@ -556,6 +556,7 @@ def run_compiled(
             shared = (plan.system.sampled_structure.key, span, len(seqs), *structure)
         elif tabs:
             capacity = grid.n_points
+    key += (capacity,)  # the buffers' size: a program of another size is another program
     build = lambda: build_program(  # noqa: E731
         jax, plan, rec, st, layout, inputs, flat, seqs, capacity, tabs
     )

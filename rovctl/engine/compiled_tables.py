@@ -372,11 +372,14 @@ def loop_tables(plan, flat, found: dict, grid, tableau) -> tuple:
         n_points, n_stages - 1)`` (``(n_out, 0, n_stages - 1)`` for a sampled loop); and
         for each discretized system with tabulated inner parts (in the order of
         ``flat.inner``) their outputs at :func:`substep_times`, shape ``(n_out, n_points,
-        substeps, n_stages)``.
+        substeps, n_stages)``. With nothing tabulated at the loop's level, ``G`` and ``S``
+        have no rows (shapes ``(0, 0)``, ``(0, 0, 0)``) and no time is computed.
     """
     top = [(i, p) for i, p in found.items() if i < len(plan.parts)]
-    tg, ts = stage_times(grid, tableau, continuous=not plan.dt)
-    G, S = time_tables(top, flat.params, tg), time_tables(top, flat.params, ts)
+    G, S = np.zeros((0, 0)), np.zeros((0, 0, 0))  # no rows: nothing to tabulate
+    if top:  # the stage times are a Python loop over the grid: only when needed
+        tg, ts = stage_times(grid, tableau, continuous=not plan.dt)
+        G, S = time_tables(top, flat.params, tg), time_tables(top, flat.params, ts)
     H = []
     for i, (start, iplan) in flat.inner.items():
         inner = [(start + j, q) for j, q in enumerate(iplan.parts) if start + j in found]

@@ -158,13 +158,16 @@ def reproduce_observer(
     out = {}
     bar = progress_bar(progress, len(observers), "observer case", "run")
 
-    def run(kind):
+    built = []  # in this thread: building a block sets the warnings filters for a moment
+    for kind in observers:
         obs = case_observer(kind)
-        loop = observer_case_loop(obs)
-        return obs, simulate(loop, t_final, dt=dt, solver=solver, backend=backend)
+        built.append((obs, observer_case_loop(obs)))
 
-    runs = in_order(run, observers, workers_for(backend))
-    for kind, (obs, resp) in zip(observers, runs, strict=True):
+    def run(job):
+        return simulate(job[1], t_final, dt=dt, solver=solver, backend=backend)
+
+    runs = in_order(run, built, workers_for(backend))
+    for kind, (obs, _), resp in zip(observers, built, runs, strict=True):
         if bar is not None:
             bar.update()
         t = resp.time
@@ -315,10 +318,20 @@ def reproduce_output_feedback(
             jobs.append((design, None))
         jobs += [(design, kind) for kind in observers]
 
+    # the loops built in this thread (building a block sets the warnings filters for a
+    # moment, process-wide); the threads only simulate
+    loops = [
+        (
+            kind,
+            thesis_loop(d.upper())
+            if kind is None
+            else thesis_output_feedback_loop(d.upper(), kind),
+        )
+        for d, kind in jobs
+    ]
+
     def run(job):
-        design, kind = job
-        key = design.upper()
-        loop = thesis_loop(key) if kind is None else thesis_output_feedback_loop(key, kind)
+        kind, loop = job
         try:
             return simulate(loop, tf, dt=step, solver=solver, backend=backend)
         except SimulationError as exc:
@@ -326,7 +339,7 @@ def reproduce_output_feedback(
                 raise
             return exc
 
-    done = dict(zip(jobs, in_order(run, jobs, workers_for(backend)), strict=True))
+    done = dict(zip(jobs, in_order(run, loops, workers_for(backend)), strict=True))
     for design in designs:
         key = design.upper()
         row = {}

@@ -93,12 +93,12 @@ def reproduce_table_5_1(
             raise ValueError(f"design must be one of {list(DESIGNS)}, got {name!r}")
     bar = progress_bar(progress, len(designs), "Table 5.1", "run")
 
-    def run(name):
-        return simulate(
-            thesis_loop(name.upper()), THESIS_T_FINAL, dt=dt, solver=solver, backend=backend
-        )
+    loops = [thesis_loop(name.upper()) for name in designs]  # built here: warnings filters
 
-    for name, resp in zip(designs, in_order(run, designs, workers_for(backend)), strict=True):
+    def run(loop):
+        return simulate(loop, THESIS_T_FINAL, dt=dt, solver=solver, backend=backend)
+
+    for name, resp in zip(designs, in_order(run, loops, workers_for(backend)), strict=True):
         key = name.upper()
         if bar is not None:
             bar.update()

@@ -45,7 +45,9 @@ from ..core.journal import array_digest, identity, open_journal, package_version
 from ..core.progress import progress_bar
 from ..core.records import Exportable, jsonable
 from ..engine.batch import run_batch
+from ..engine.compiled import engine_for
 from ..engine.cost import CostGuard, check_max_seconds
+from ..engine.inputs import ExternalInputs
 from ..engine.plan import loop_plan
 from ..engine.settings import check_horizon
 from .audits.chunks import journaled_chunks
@@ -369,6 +371,8 @@ def vehicle_audit(
     plan.resolve_params(pdraw or None, batch=True, where="ranges")  # every draw, once
     lost = () if allocation is None else tuple(allocation.lost_dofs)
     backend = resolve_backend(backend)
+    ext = ExternalInputs(plan.input_labels, 0.0, None)
+    engine = engine_for(backend, plan, ext, "vehicle_audit", (), _at_settle(d))
     fingerprint = {
         "design": key,
         "backend": backend,
@@ -395,7 +399,7 @@ def vehicle_audit(
         "decimate": decimate,
         "versions": package_versions(),
     }
-    setup = (loop, d, ctrl.params, allocation, lost, tf, step, decimate, (tol, s_tol), backend)
+    setup = (loop, d, ctrl.params, allocation, lost, tf, step, decimate, (tol, s_tol), engine)
     with open_journal(out, resume=resume, kind="vehicle_audit", fingerprint=fingerprint) as jl:
         resumed = len(jl.records)
         bar = progress_bar(progress, n, "vehicle audit", "run")
@@ -411,7 +415,7 @@ def vehicle_audit(
                         limit, "vehicle_audit", n_runs=n, rounds=rounds, bar=bar
                     ),
                     bar=bar,
-                    overlap=backend != "numpy",
+                    overlap=engine != "numpy",
                 )
             )
         finally:
@@ -446,6 +450,13 @@ def vehicle_audit(
     return VehicleAuditResult(key, summary, runs)
 
 
+def _at_settle(d) -> dict | None:
+    """Return the errors read at each DOF's reaching sample (designs with a surface)."""
+    if "s" not in d.outputs:
+        return None
+    return {f"s_{c}": [f"e1_{c}", f"e2_{c}"] for c in COORDINATES}
+
+
 def _simulate(setup, sl: slice, x0: dict, pdraw: dict, guard):
     """Simulate the runs `sl` (the batch engine's result)."""
     loop, d, _, _, _, tf, step, decimate, tol, backend = setup
@@ -465,7 +476,7 @@ def _simulate(setup, sl: slice, x0: dict, pdraw: dict, guard):
         errors=(),
         control=None,
         settling=settling,
-        at_settle={f"s_{c}": [f"e1_{c}", f"e2_{c}"] for c in COORDINATES} if surface else None,
+        at_settle=_at_settle(d),
         progress=False,
         validate=False,
         where="vehicle_audit",

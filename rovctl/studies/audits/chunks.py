@@ -17,9 +17,10 @@ journaled, in chunk order.
 
 from __future__ import annotations
 
+import threading
 import warnings
 from collections.abc import Callable, Iterator
-from concurrent.futures import Future, ThreadPoolExecutor
+from concurrent.futures import ThreadPoolExecutor
 from contextlib import nullcontext
 
 __all__ = ["journaled_chunks"]
@@ -70,10 +71,9 @@ def journaled_chunks(
         chunk simulated, which carries the guard, runs alone).
     record_warnings : bool, default False
         Keep the warnings a chunk raised in its record (``[category name, is a
-        DeprecationWarning, message]``), so that a chunk read back gives them again. A
-        chunk simulated ahead on the second thread has its simulation's warnings recorded
-        with the chunk being analysed at the time (the warnings filters are the
-        process's).
+        DeprecationWarning, message]``), so that a chunk read back gives them again: the
+        warnings of each thread go to the chunk it works on (the simulation ahead's to its
+        own chunk), those raised outside a chunk's work where they went before.
 
     Yields
     ------
@@ -88,32 +88,66 @@ def journaled_chunks(
     def sl(k: int) -> slice:
         return slice(starts[k], min(n, starts[k] + chunk_size))
 
+    sinks = threading.local()  # per thread: the warnings list of the chunk it works on
+
+    def route(message, category, filename, lineno, file=None, line=None):
+        msg = warnings.WarningMessage(message, category, filename, lineno, file, line)
+        sink = getattr(sinks, "sink", None)
+        if sink is not None:
+            sink.append(msg)
+        elif previous is not original:  # not a chunk's: where it went before
+            previous(message, category, filename, lineno, file, line)
+        else:  # the default display, or an enclosing catch_warnings(record=True)'s list
+            previous_impl(msg)
+
+    def simulate_into(k: int, sink: list, guard_):
+        sinks.sink = sink
+        try:
+            return simulate(sl(k), guard_)
+        finally:
+            sinks.sink = None
+
     pool = ThreadPoolExecutor(1) if overlap and len(todo) > 1 else None
-    ahead: dict[int, Future] = {}
+    ahead: dict = {}  # chunk -> (Future, the warnings its simulation raised)
     try:
-        for k in range(len(starts)):
-            rec = done.get(k)
-            if rec is None:
-                keep = warnings.catch_warnings(record=True) if record_warnings else nullcontext()
-                with keep as caught:
-                    if k in ahead:
-                        raw = ahead.pop(k).result()
-                    else:
-                        raw = simulate(sl(k), g)
-                        g = None  # the first simulated chunk only
-                    later = [j for j in todo if j > k]
-                    if pool is not None and later and later[0] not in ahead:
-                        ahead[later[0]] = pool.submit(simulate, sl(later[0]), None)
-                    rec = analyse(sl(k), raw)
-                rec["chunk"] = k
-                if record_warnings:
-                    rec["warnings"] = [_warning_record(w) for w in caught]
-                journal.append(rec)
-            if bar is not None:
-                bar.update(len(rec["runs"]))
-            yield rec
+        with warnings.catch_warnings() if record_warnings else nullcontext():
+            # how a warning was shown before (CPython's warnings: showwarning, unless it is
+            # the original, else _showwarnmsg_impl, which catch_warnings(record=True) sets)
+            previous, previous_impl = warnings.showwarning, warnings._showwarnmsg_impl
+            original = warnings._showwarning_orig
+            if record_warnings:  # one router for both threads, for the whole loop
+                warnings.showwarning = route
+            for k in range(len(starts)):
+                rec = done.get(k)
+                if rec is None:
+                    # a fresh context per chunk: the 'default'/'once' registries start over
+                    with warnings.catch_warnings() if record_warnings else nullcontext():
+                        if k in ahead:
+                            fut, caught = ahead.pop(k)
+                            raw = fut.result()
+                        else:
+                            caught = []
+                            raw = simulate_into(k, caught, g)
+                            g = None  # the first simulated chunk only
+                        later = [j for j in todo if j > k]
+                        if pool is not None and later and later[0] not in ahead:
+                            sink: list = []
+                            job = pool.submit(simulate_into, later[0], sink, None)
+                            ahead[later[0]] = (job, sink)
+                        sinks.sink = caught
+                        try:
+                            rec = analyse(sl(k), raw)
+                        finally:
+                            sinks.sink = None
+                    rec["chunk"] = k
+                    if record_warnings:
+                        rec["warnings"] = [_warning_record(w) for w in caught]
+                    journal.append(rec)
+                if bar is not None:
+                    bar.update(len(rec["runs"]))
+                yield rec
     finally:
-        for f in ahead.values():
-            f.cancel()
+        for fut, _ in ahead.values():
+            fut.cancel()
         if pool is not None:
             pool.shutdown(wait=True, cancel_futures=True)
