@@ -270,15 +270,19 @@ def _jax_power(jnp):
     ``log`` and measured 9.4 against 14.2 ns per element on this project's 2-core machine
     (``benchmarks/bench_compiled.py``'s loops spend most of their time in these powers).
     The two differ by a few units in the last place of :math:`a\ln x` (relative
-    :math:`\sim 10^{-15}`). :math:`x = 0` gives :math:`0^a` as ``pow`` does (0 for
-    :math:`a > 0`, 1 for :math:`a = 0`); a NaN propagates.
+    :math:`\sim 10^{-15}`). For the contract :math:`x \ge 0`, :math:`a \ge 0` (the
+    designs' exponents; :func:`sig` asks the same) it gives what ``pow`` gives: 1 for
+    :math:`a = 0` (whatever `x`), 0 for :math:`x = 0 < a`, inf for :math:`x = \infty`,
+    NaN for a NaN `x`. A negative exponent is outside the contract (``pow`` would give
+    inf at 0, this 0).
     """
 
     def power(x, a):
         x = jnp.asarray(x)
         zero = x == 0
         safe = jnp.where(zero, 1.0, x)
-        return jnp.where(zero, jnp.where(a == 0, 1.0, 0.0), jnp.exp(a * jnp.log(safe)))
+        value = jnp.where(zero, 0.0, jnp.exp(a * jnp.log(safe)))
+        return jnp.where(a == 0, 1.0, value)
 
     return power
 

@@ -37,12 +37,14 @@ method stops after finitely many iterations (Nocedal & Wright, Section 16.5); be
 two subspace minimisers at most :math:`n` variables join :math:`W`. No bound polynomial
 in :math:`n` is known for active-set methods in general, so the number of iterations is
 fixed (``iterations``, default :math:`3n`, see :data:`DEFAULT_ITERATIONS_PER_VARIABLE`)
-and the result is checked: after the iterations the Karush-Kuhn-Tucker conditions are
-tested at the point (free variables :math:`|\nabla_i| \le 10^{-9}s`, held ones with the
-right sign to the same tolerance, :math:`s` the scale of the gradient of that column);
-where they fail, :meth:`BoxLeastSquares.solve` says so in its second result, and its
-users return NaN there, never a force that is not the optimum (a simulation then stops
-with :class:`rovctl.core.SimulationError`). ``tests/test_allocation.py`` counts the
+and the result is checked: after the iterations one more iteration is made at the point,
+which must keep it (the subspace minimiser with the held variables held lies inside the
+box and within :data:`KKT_RTOL` of the largest limit of the point) and release nothing
+(every held variable's multiplier has the right sign to :data:`RELEASE_RTOL` of its
+scale): the Karush-Kuhn-Tucker conditions of the box problem; where they fail,
+:meth:`BoxLeastSquares.solve` says so in its second result, and its users return NaN
+there, never a force that is not the optimum (a simulation then stops with
+:class:`rovctl.core.SimulationError`). ``tests/test_allocation.py`` counts the
 iterations used over random problems.
 
 Accuracy. The table makes the subspace solution a product of a fixed matrix and a
@@ -84,7 +86,8 @@ RELEASE_RTOL = 1e-12
 """A held variable is released when its multiplier has the wrong sign by this much of the scale."""
 
 KKT_RTOL = 1e-9
-"""Tolerance of the final optimality check, relative to the scale of the gradient."""
+"""Tolerance of the final optimality check: one more iteration moves the point by at most
+this much of the largest force limit (N)."""
 
 
 class BoxLeastSquares:
