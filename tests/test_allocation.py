@@ -224,7 +224,7 @@ def test_thruster_lag_clips_each_thruster_to_its_own_box():
     assert lag.params["f1_max"] == 51.5 and lag.params["f2_min"] == -10.0
     np.testing.assert_allclose(lag.dynamics(0.0, [0.0, 0.0], [60.0, 60.0]), [515.0, 200.0])
     np.testing.assert_allclose(lag.dynamics(0.0, [0.0, 0.0], [-60.0, -60.0]), [-402.0, -100.0])
-    with pytest.raises(ValueError, match="f2_min must be < 0"):
+    with pytest.raises(ValueError, match=r"f2_min < 0 < f2_max.*f2_min = 1.0"):
         lag.validate({"f2_min": 1.0})
     with pytest.raises(ValueError, match="f_max must be a number or have 2 entries"):
         thruster_lag(n=2, f_max=[1.0, 2.0, 3.0])

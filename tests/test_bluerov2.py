@@ -571,8 +571,8 @@ def test_bad_parameters_on_python_controls_own_path():
 @pytest.mark.parametrize(
     "kwargs,match",
     [
-        ({"f_max": 0.0}, r"f_min < 0 < f_max"),
-        ({"f_min": 1.0}, r"f_min < 0 < f_max"),
+        ({"f_max": 0.0}, r"f_min\[0\] < 0 < f_max\[0\].*f_max\[0\] = 0.0"),
+        ({"f_min": 1.0}, r"f_min\[0\] < 0 < f_max\[0\].*f_min\[0\] = 1.0"),
         ({"failed": [True] * 3}, r"failed must be a sequence of 8 bools"),
         ({"matrix": np.ones((5, 8))}, r"matrix must have 6 rows"),
     ],
@@ -589,7 +589,7 @@ def test_bad_thruster_geometry_and_lag_are_refused():
         allocation_matrix(directions=dirs)
     with pytest.raises(ValueError, match="tau_thr must be > 0"):
         thruster_lag(0.0)
-    with pytest.raises(ValueError, match="f_min < 0 < f_max"):
+    with pytest.raises(ValueError, match=r"f_min\[0\] < 0 < f_max\[0\]"):
         thruster_lag(f_min=0.0)
 
 

@@ -169,6 +169,25 @@ def allocation_matrix(
     return np.array(cols, dtype=float).T
 
 
+def _check_box(lo_name: str, lo, hi_name: str, hi) -> tuple[float, float]:
+    """Check the one rule of a thruster's limits, ``f_min < 0 < f_max`` (both ways)."""
+    lo, hi = V.finite(lo_name, lo), V.finite(hi_name, hi)
+    if not lo < 0.0 < hi:
+        raise ValueError(
+            f"thruster limits must satisfy {lo_name} < 0 < {hi_name} (a thruster pushes "
+            f"both ways), got {lo_name} = {lo!r}, {hi_name} = {hi!r}"
+        )
+    return lo, hi
+
+
+def _box(f_min, f_max, n: int) -> tuple[np.ndarray, np.ndarray]:
+    """Return n thrusters' limits (a number: the same for all), each by :func:`_check_box`."""
+    lo, hi = _limits("f_min", f_min, n), _limits("f_max", f_max, n)
+    for i in range(n):
+        _check_box(f"f_min[{i}]", lo[i], f"f_max[{i}]", hi[i])
+    return lo, hi
+
+
 def _limits(name: str, value, n: int) -> np.ndarray:
     arr = V.number_array(name, value)
     if arr.ndim == 0:
@@ -361,12 +380,7 @@ class ThrusterAllocation:
         if b.shape[0] != 6:
             raise ValueError(f"matrix must have 6 rows (X, Y, Z, K, M, N), got {b.shape}")
         n = b.shape[1]
-        lo, hi = _limits("f_min", f_min, n), _limits("f_max", f_max, n)
-        if np.any(lo >= 0.0) or np.any(hi <= 0.0):
-            raise ValueError(
-                "thruster limits must satisfy f_min < 0 < f_max (a thruster pushes both "
-                f"ways), got f_min = {lo.tolist()}, f_max = {hi.tolist()}"
-            )
+        lo, hi = _box(f_min, f_max, n)
         mask = _mask(failed, n)
         self.matrix, self.f_min, self.f_max, self.failed = b, lo, hi, mask
         healthy = ~mask
@@ -533,9 +547,7 @@ def _lag_validator(n: int):
     def validate(p) -> None:
         V.positive("tau_thr", p["tau_thr"])
         for lo, hi in zip(lows, highs, strict=True):
-            V.positive(hi, p[hi])
-            if V.finite(lo, p[lo]) >= 0.0:
-                raise ValueError(f"{lo} must be < 0 (a thruster pushes both ways), got {p[lo]!r}")
+            _check_box(lo, p[lo], hi, p[hi])
 
     return validate
 
@@ -595,12 +607,7 @@ def thruster_lag(
     n = V.integer("n", n, minimum=1)
     inputs = signal_names("inputs", inputs, _indexed("f{i}_c", n))
     outputs = signal_names("outputs", outputs, _indexed("f{i}", n))
-    lo, hi = _limits("f_min", f_min, n), _limits("f_max", f_max, n)
-    if np.any(lo >= 0.0) or np.any(hi <= 0.0):
-        raise ValueError(
-            "thruster limits must satisfy f_min < 0 < f_max (a thruster pushes both ways), "
-            f"got f_min = {lo.tolist()}, f_max = {hi.tolist()}"
-        )
+    lo, hi = _box(f_min, f_max, n)
     lows, highs = _lag_limits(n)
     params = {"tau_thr": tau}
     params |= {k: float(v) for k, v in zip(lows, lo, strict=True)}
