@@ -34,7 +34,18 @@ _NEGATIVE = re.compile(r"^-(\d|\.\d|inf|nan)", re.IGNORECASE)
 
 
 def join_negative_values(argv: Sequence[str]) -> list[str]:
-    """Write ``--opt -1,2`` as ``--opt=-1,2`` so that argparse takes it as a value."""
+    """Write ``--opt -1,2`` as ``--opt=-1,2`` so that argparse takes it as a value.
+
+    Parameters
+    ----------
+    argv : sequence of str
+        The command line's arguments.
+
+    Returns
+    -------
+    list of str
+        The arguments, a negative value of a value option joined to it.
+    """
     out: list[str] = []
     args = list(argv)
     i = 0
@@ -50,7 +61,23 @@ def join_negative_values(argv: Sequence[str]) -> list[str]:
 
 
 def plots_dir(path: str | None) -> str | None:
-    """Check (and create) a --plots directory before any computation."""
+    """Check (and create) a ``--plots`` directory before any computation.
+
+    Parameters
+    ----------
+    path : str or None
+        The directory (None: no figures).
+
+    Returns
+    -------
+    str or None
+        `path`.
+
+    Raises
+    ------
+    ValueError
+        For a file, a directory that cannot be created, or one not writable.
+    """
     if path is None:
         return None
     if os.path.exists(path) and not os.path.isdir(path):
@@ -65,12 +92,40 @@ def plots_dir(path: str | None) -> str | None:
 
 
 def progress_flag(args) -> bool | None:
-    """Return the library's `progress` for the parsed options: False with ``--quiet``."""
+    """Return the library's `progress` for the parsed options.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed options.
+
+    Returns
+    -------
+    bool or None
+        False with ``--quiet``, else None (a bar when stderr is a terminal).
+    """
     return False if getattr(args, "quiet", False) else None
 
 
 def parse_param(text: str, option: str = "--param") -> tuple[str, float]:
-    """Return ``(name, value)`` of a ``NAME=VALUE`` option (`option` names it in errors)."""
+    """Return ``(name, value)`` of a ``NAME=VALUE`` option.
+
+    Parameters
+    ----------
+    text : str
+        The option's value, ``NAME=VALUE`` (VALUE a number or a fraction ``P/Q``).
+    option : str, default '--param'
+        The option, as the errors name it.
+
+    Returns
+    -------
+    tuple of (str, float)
+
+    Raises
+    ------
+    ValueError
+        For a text of another form, or a value that is not a number.
+    """
     name, sep, value = text.partition("=")
     if not sep or not name:
         raise ValueError(f"{option} must look like NAME=VALUE, got {text!r}")
@@ -83,13 +138,45 @@ def parse_param(text: str, option: str = "--param") -> tuple[str, float]:
 
 
 def number(text: str) -> float:
-    """Read a number, or a fraction ``P/Q`` of two (an exponent such as ``1/3``)."""
+    """Read a number, or a fraction ``P/Q`` of two (an exponent such as ``1/3``).
+
+    Parameters
+    ----------
+    text : str
+        The number.
+
+    Returns
+    -------
+    float
+
+    Raises
+    ------
+    ValueError, ZeroDivisionError
+        For a text that is not a number, or ``Q = 0``.
+    """
     num, sep, den = text.partition("/")
     return float(num) / float(den) if sep else float(text)
 
 
 def parse_floats(text: str, name: str) -> list[float]:
-    """Return the comma-separated numbers of option `name`."""
+    """Return the comma-separated numbers of an option.
+
+    Parameters
+    ----------
+    text : str
+        ``v1,v2,...``.
+    name : str
+        The option, as the errors name it.
+
+    Returns
+    -------
+    list of float
+
+    Raises
+    ------
+    ValueError
+        For an entry that is not a number.
+    """
     try:
         return [float(v) for v in text.split(",")]
     except ValueError:
@@ -97,7 +184,23 @@ def parse_floats(text: str, name: str) -> list[float]:
 
 
 def parse_vary(text: str):
-    """``NAME=LOW:HIGH`` (uniform draw) or ``NAME=v1,v2,...`` (grid) for ``--vary``."""
+    """Read ``--vary``: ``NAME=LOW:HIGH`` (uniform draw) or ``NAME=v1,v2,...`` (grid).
+
+    Parameters
+    ----------
+    text : str
+        The option's value.
+
+    Returns
+    -------
+    tuple
+        ``(name, (low, high))`` or ``(name, [v1, v2, ...])``.
+
+    Raises
+    ------
+    ValueError
+        For a text of another form.
+    """
     name, sep, value = text.partition("=")
     name = name.strip()
     if not sep or not name or not value:
@@ -111,7 +214,26 @@ def parse_vary(text: str):
 
 
 def low_high(parts: list[str], value: str, what: str) -> tuple[float, float]:
-    """Return ``(LOW, HIGH)`` of ``LOW:HIGH`` split into `parts`; errors name `what`."""
+    """Return ``(LOW, HIGH)`` of a ``LOW:HIGH`` value.
+
+    Parameters
+    ----------
+    parts : list of 2 str
+        The value split at ``:``.
+    value : str
+        The value, for the message.
+    what : str
+        The option, as the errors name it.
+
+    Returns
+    -------
+    tuple of 2 floats
+
+    Raises
+    ------
+    ValueError
+        For a bound that is not a number.
+    """
     try:
         lo, hi = (float(v) for v in parts)
     except ValueError:
@@ -120,7 +242,22 @@ def low_high(parts: list[str], value: str, what: str) -> tuple[float, float]:
 
 
 def parse_range(text: str) -> tuple[str, tuple[float, float]]:
-    """Return ``(name, (low, high))`` of a ``NAME=LOW:HIGH`` option."""
+    """Return ``(name, (low, high))`` of a ``--range NAME=LOW:HIGH``.
+
+    Parameters
+    ----------
+    text : str
+        The option's value.
+
+    Returns
+    -------
+    tuple
+
+    Raises
+    ------
+    ValueError
+        For a text of another form.
+    """
     name, sep, value = text.partition("=")
     parts = value.split(":")
     if not sep or not name.strip() or len(parts) != 2:
@@ -129,7 +266,15 @@ def parse_range(text: str) -> tuple[str, tuple[float, float]]:
 
 
 def add_journal(p, chunk: str) -> None:
-    """Add ``--out FILE`` and ``--resume`` (a long job's journal) to a subcommand."""
+    """Add ``--out FILE`` and ``--resume`` (a long job's journal) to a subcommand.
+
+    Parameters
+    ----------
+    p : argparse.ArgumentParser
+        The subcommand's parser.
+    chunk : str
+        What the journal appends (``'chunk'``, ``'generation'``), for the help.
+    """
     p.add_argument("--out", metavar="FILE", help=f"append each finished {chunk} to FILE")
     p.add_argument("--resume", action="store_true", help="continue the journal FILE of --out")
 
@@ -137,7 +282,16 @@ def add_journal(p, chunk: str) -> None:
 def add_audit_draws(p, names: str, example: str) -> None:
     """Add an audit's ``--runs``, ``--seed``, ``--range`` and ``--param``.
 
-    :func:`audit_ranges` reads them; `names` and `example` say what NAME can be.
+    :func:`audit_ranges` reads them.
+
+    Parameters
+    ----------
+    p : argparse.ArgumentParser
+        The subcommand's parser.
+    names : str
+        What NAME can be, for the help.
+    example : str
+        An example of ``--param``, for the help.
     """
     p.add_argument("--runs", type=int, required=True, help="number of runs N (>= 1)")
     p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
@@ -158,7 +312,22 @@ def add_audit_draws(p, names: str, example: str) -> None:
 
 
 def audit_ranges(args) -> dict[str, tuple[float, float]]:
-    """Return the draws of ``--range`` with ``--param`` as draws of one value (an audit's)."""
+    """Return an audit's draws: ``--range``, and ``--param`` as draws of one value.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed options.
+
+    Returns
+    -------
+    dict of str to (float, float)
+
+    Raises
+    ------
+    ValueError
+        For a name given both as ``--range`` and ``--param``, or a malformed option.
+    """
     ranges = dict(parse_range(r) for r in args.range) if args.range else {}
     for name, value in (parse_param(t) for t in args.param):
         if name in ranges:
@@ -168,5 +337,17 @@ def audit_ranges(args) -> dict[str, tuple[float, float]]:
 
 
 def given_backend(args) -> dict:
-    """Return ``{'backend': ...}`` when ``--backend`` is given, else {} (the study's own)."""
+    """Return the keyword of ``--backend`` for a library call.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed options.
+
+    Returns
+    -------
+    dict
+        ``{'backend': ...}`` when ``--backend`` is given, else ``{}`` (the function's own
+        default).
+    """
     return {} if args.backend is None else {"backend": args.backend}
