@@ -117,3 +117,27 @@ def test_simulate_warns_for_theorem_condition_in_params():
 def test_tracking_loop_bad_derivative(quiet):
     with pytest.raises(ValueError, match="derivative must be 'plant'"):
         rovctl.tracking_loop(rovctl.ntsmc2(), derivative="euler")
+
+
+@pytest.mark.parametrize(
+    ("spec", "match"),
+    [
+        ((2.0, 1.0), r"r\['a'\]: low = 2 > high = 1"),
+        ("ab", r"r\['a'\] must be a pair"),
+        ((1.0,), r"r\['a'\] must be a pair"),
+        ((0.0, float("inf")), r"r\['a'\] high must be a finite"),
+    ],
+)
+def test_range_pair_refuses_by_name(spec, match):
+    from rovctl.core.validation import range_pair
+
+    with pytest.raises(ValueError, match=match):
+        range_pair("r['a']", spec)
+
+
+def test_range_pair_strict_and_equal_bounds():
+    from rovctl.core.validation import range_pair
+
+    assert range_pair("r", (1, 1)) == (1.0, 1.0)
+    with pytest.raises(ValueError, match="low = 1 >= high = 1"):
+        range_pair("r", (1, 1), strict=True)

@@ -183,6 +183,8 @@ def range_pair(name: str, spec, *, strict: bool = False) -> tuple[float, float]:
     (0.0, 2.0)
     """
     try:
+        if isinstance(spec, (str, bytes)):
+            raise TypeError
         lo, hi = spec
     except (TypeError, ValueError):
         raise ValueError(f"{name} must be a pair (low, high), got {spec!r}") from None
