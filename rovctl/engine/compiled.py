@@ -424,7 +424,10 @@ def check_cost(guard, plan, blk_params, per_run, X0, st, ext) -> None:
 
 
 SHARED_PROGRAMS = 64
-"""How many programs shared by the loops of a sampled structure are kept (least recent out)."""
+"""How many programs shared by the loops of a sampled structure are kept (least recent out).
+
+Each holds its compiled code and, through its closures, the first loop's plan and blocks
+(the user's systems among them) until it leaves the table or the process ends."""
 
 _SHARED: OrderedDict = OrderedDict()  # key -> Program or CompileError, across loops
 

@@ -105,9 +105,10 @@ _TRACEABLE_LOCK = threading.Lock()  # batches may run from several threads
 
 
 def traceable(jax, block, params: dict) -> bool:
-    """Return whether a time-only block's output kernel traces (remembered per block).
+    """Return whether a time-only block's output kernel traces (remembered).
 
-    The kernel is traced alone, with ``t`` and its numeric parameters traced as the
+    Remembered per block and the values of its parameters that are not numbers (a
+    function of t given as a parameter may trace where another does not). The kernel is traced alone, with ``t`` and its numeric parameters traced as the
     program traces them (:func:`jax.eval_shape`, float64; numbers traced, the rest as
     given): ``float()``, ``math`` or
     NumPy functions of ``t``, or a Python ``if`` on a value, do not trace.
@@ -126,9 +127,13 @@ def traceable(jax, block, params: dict) -> bool:
     bool
         True when it traces.
     """
+    # the answer may depend on the values that are not numbers (a function of t given as
+    # a parameter): remembered per block and those values (held, so their ids stay theirs)
+    others = tuple(sorted((k, v) for k, v in params.items() if not V.is_number(v)))
+    sig = tuple((k, id(v)) for k, v in others)
     try:
         with _TRACEABLE_LOCK:
-            return _TRACEABLE[block]
+            return _TRACEABLE[block][sig][0]
     except (KeyError, TypeError):
         pass
     numeric = {k: float(v) for k, v in params.items() if V.is_number(v)}
@@ -147,7 +152,7 @@ def traceable(jax, block, params: dict) -> bool:
         ok = False
     try:
         with _TRACEABLE_LOCK:
-            _TRACEABLE[block] = ok
+            _TRACEABLE.setdefault(block, {})[sig] = (ok, others)
     except TypeError:  # not weak-referenceable: probed again next time
         pass
     return ok
