@@ -108,10 +108,11 @@ def traceable(jax, block, params: dict) -> bool:
     """Return whether a time-only block's output kernel traces (remembered).
 
     Remembered per block and the values of its parameters that are not numbers (a
-    function of t given as a parameter may trace where another does not). The kernel is traced alone, with ``t`` and its numeric parameters traced as the
-    program traces them (:func:`jax.eval_shape`, float64; numbers traced, the rest as
-    given): ``float()``, ``math`` or
-    NumPy functions of ``t``, or a Python ``if`` on a value, do not trace.
+    function of t given as a parameter may trace where another does not). The kernel is
+    traced alone, with ``t`` and its numeric parameters traced as the program traces
+    them (:func:`jax.eval_shape`, float64; numbers traced, the rest as given):
+    ``float()``, ``math`` or NumPy functions of ``t``, or a Python ``if`` on a value, do
+    not trace.
 
     Parameters
     ----------
