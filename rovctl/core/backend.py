@@ -273,16 +273,13 @@ def _jax_power(jnp):
     :math:`\sim 10^{-15}`). For the contract :math:`x \ge 0`, :math:`a \ge 0` (the
     designs' exponents; :func:`sig` asks the same) it gives what ``pow`` gives: 1 for
     :math:`a = 0` (whatever `x`), 0 for :math:`x = 0 < a`, inf for :math:`x = \infty`,
-    NaN for a NaN `x`. A negative exponent is outside the contract (``pow`` would give
-    inf at 0, this 0).
+    NaN for a NaN `x`; outside it, inf at 0 for a negative exponent, as ``pow``, and NaN
+    for a negative `x` (``pow`` is real there only for an integer exponent).
     """
 
     def power(x, a):
-        x = jnp.asarray(x)
-        zero = x == 0
-        safe = jnp.where(zero, 1.0, x)
-        value = jnp.where(zero, 0.0, jnp.exp(a * jnp.log(safe)))
-        return jnp.where(a == 0, 1.0, value)
+        # log(0) = -inf, and exp(a * -inf) = 0 for a > 0: only a = 0 needs its own value
+        return jnp.where(a == 0, 1.0, jnp.exp(a * jnp.log(x)))
 
     return power
 
