@@ -66,8 +66,8 @@ REPRODUCE_HELP = """\
 what each choice runs (wall time on a two-core machine on the NumPy engine and
 python-control's path, --backend numpy; baselines, digital and bluerov2 measured with
 other work running; 'all' also with the default backend, compiled with the jax extra):
-  all              table-5.1, observer and output-feedback (101 s; compiled 21-29 s,
-                   11 s with the compiled programs cached, see ROVCTL_COMPILE_CACHE)
+  all              table-5.1, observer and output-feedback (101 s; compiled 19-23 s,
+                   8.5 s with the compiled programs cached, see ROVCTL_COMPILE_CACHE)
   table-5.1        Table 5.1: the four designs' criteria beside the printed ones, the
                    chattering index and the theorems' bounds beside measured settling (22 s)
   observer         the observer case of section 5.3, Figures 5.9-5.10 (20 s)
@@ -75,8 +75,8 @@ other work running; 'all' also with the default backend, compiled with the jax e
   baselines        every design and the baselines continuous, sampled at 10 ms and with
                    a 20 % model error (not in all; about 4 min)
   digital          every design sampled at 1-50 ms, ideal, saturated, noisy, delayed
-                   (not in all; about 11 min; compiled 47-52 s of CPU, 60-165 s
-                   measured with other work running)
+                   (not in all; about 11 min; compiled 30 s, 47-52 s of CPU, up to
+                   165 s measured with other work running)
   bluerov2         the 6-DOF BlueROV2 Heavy: every design at 50 Hz with the T200 limits,
                    a one-sample delay and a current, five scenarios, healthy and with a
                    failed thruster (not in all; 13 min of CPU, 26 min
