@@ -74,7 +74,13 @@ import numpy as np
 
 from . import validation as V
 
-__all__ = ["DEFAULT_ITERATIONS_PER_VARIABLE", "MAX_VARIABLES", "BoxLeastSquares"]
+__all__ = [
+    "DEFAULT_ITERATIONS_PER_VARIABLE",
+    "KKT_RTOL",
+    "MAX_VARIABLES",
+    "RELEASE_RTOL",
+    "BoxLeastSquares",
+]
 
 MAX_VARIABLES = 12
 """Most variables of a :class:`BoxLeastSquares`: its table has :math:`2^n` entries."""

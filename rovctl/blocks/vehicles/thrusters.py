@@ -577,8 +577,8 @@ def thruster_lag(
         Number of thrusters, >= 1.
     f_min, f_max : float or sequence of n floats
         Each thruster's limits, N, ``f_min < 0 < f_max`` (one number: the same for all);
-        default :math:`\mp` :data:`T200_REVERSE_N` (:attr:`ThrusterAllocation.f_min`,
-        :attr:`ThrusterAllocation.f_max` give an allocation's). Parameters ``f1_min``
+        default :math:`\mp` :data:`T200_REVERSE_N` (the attributes ``f_min`` and ``f_max``
+        of a :class:`ThrusterAllocation` give an allocation's). Parameters ``f1_min``
         ... ``fn_min``, ``f1_max`` ... ``fn_max``.
     name : str, default 'thrusters'
         System name.
