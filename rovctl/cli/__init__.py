@@ -79,8 +79,8 @@ other work running; 'all' also with the default backend, compiled with the jax e
                    165 s measured with other work running)
   bluerov2         the 6-DOF BlueROV2 Heavy: every design at 50 Hz with the T200 limits,
                    a one-sample delay and a current, five scenarios, healthy and with a
-                   failed thruster (not in all; 13 min of CPU, 26 min
-                   measured with other work running)"""
+                   failed thruster (not in all; 12 min, 26 min measured with
+                   other work running)"""
 
 
 def _write_figures(plot: str, data, directory: str) -> str:
