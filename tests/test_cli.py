@@ -160,3 +160,19 @@ def test_param_takes_a_fraction(capsys):
     assert got["params"]["alpha2"] == 1 / 3
     assert main([*argv, "--param", "alpha2=1/0"]) == 2
     assert "fraction P/Q" in capsys.readouterr().err
+
+
+def test_a_call_of_main_leaves_the_environment_alone(capsys, monkeypatch):
+    # the compile cache is the rovctl process's own: main(argv) from a user's program (or
+    # this test process) must not set JAX's cache variables for everything run after it
+    import os
+
+    monkeypatch.delitem(sys.modules, "jax", raising=False)  # as before JAX is imported
+    for key in ("JAX_COMPILATION_CACHE_DIR", "ROVCTL_COMPILE_CACHE"):
+        monkeypatch.delenv(key, raising=False)
+    from rovctl.core.backend import compile_cache_environment
+
+    keys = set(compile_cache_environment({"XDG_CACHE_HOME": "/x"}))  # what it would set
+    assert keys
+    assert main(["simulate", "ntsmc1", "--t-final", "0.01", "--backend", "auto"]) == 0
+    assert not keys & set(os.environ)
