@@ -238,13 +238,12 @@ def stage_times(grid, tableau, continuous: bool) -> tuple:
         (the last row unused), or ``(0, n_stages - 1)`` when not `continuous`.
     """
     npts, ns = grid.n_points, tableau.n_stages - 1
-    tg = np.array([grid.time(k) for k in range(npts)])
+    tg = grid.array()
     ts = np.zeros((npts if continuous else 0, ns))
     if continuous:
-        for k in range(1, npts):
-            t_old, t = grid.time(k - 1), grid.time(k)
-            for j, (_, _, c) in enumerate(tableau.stages):
-                ts[k - 1, j] = stage_time(t_old, t, t - t_old, c)
+        t_old, t = tg[:-1], tg[1:]  # every step at once, the same operations as one step
+        for j, (_, _, c) in enumerate(tableau.stages):
+            ts[:-1, j] = stage_time(t_old, t, t - t_old, c)
     return tg, ts
 
 
@@ -267,13 +266,11 @@ def substep_times(grid, sampling) -> np.ndarray:
     """
     h, tableau = sampling.h, sampling.tableau
     out = np.zeros((grid.n_points, sampling.substeps, tableau.n_stages))
-    for k in range(grid.n_points):
-        t = grid.time(k)
-        for i in range(sampling.substeps):
-            t0, t1 = t + i * h, t + (i + 1) * h
-            out[k, i, 0] = t0
-            for j, (_, _, c) in enumerate(tableau.stages):
-                out[k, i, j + 1] = stage_time(t0, t1, t1 - t0, c)
+    t, i = grid.array()[:, None], np.arange(sampling.substeps)
+    t0, t1 = t + i * h, t + (i + 1) * h  # every sample and substep at once
+    out[:, :, 0] = t0
+    for j, (_, _, c) in enumerate(tableau.stages):
+        out[:, :, j + 1] = stage_time(t0, t1, t1 - t0, c)
     return out
 
 
