@@ -104,15 +104,24 @@ _TRACEABLE: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
 _TRACEABLE_LOCK = threading.Lock()  # batches may run from several threads
 
 
+def _traced(v):
+    """Return a parameter as the probe traces it (float, float array) or None."""
+    if V.is_number(v):
+        return float(v)
+    if isinstance(v, np.ndarray) and v.ndim and v.dtype.kind in "iuf":
+        return np.asarray(v, dtype=float)
+    return None
+
+
 def traceable(jax, block, params: dict) -> bool:
     """Return whether a time-only block's output kernel traces (remembered).
 
-    Remembered per block and the values of its parameters that are not numbers (a
-    function of t given as a parameter may trace where another does not). The kernel is
-    traced alone, with ``t`` and its numeric parameters traced as the program traces
-    them (:func:`jax.eval_shape`, float64; numbers traced, the rest as given):
-    ``float()``, ``math`` or NumPy functions of ``t``, or a Python ``if`` on a value, do
-    not trace.
+    Remembered per block, per value of its parameters that are neither numbers nor
+    numeric arrays (a function of t given as a parameter may trace where another does
+    not) and per shape of its numeric arrays. The kernel is traced alone, with ``t``, its
+    numbers and its numeric arrays traced as the program traces them
+    (:func:`jax.eval_shape`, float64), the rest as given: ``float()``, ``math`` or NumPy
+    functions of ``t``, or a Python ``if`` on a value, do not trace.
 
     Parameters
     ----------
@@ -128,16 +137,20 @@ def traceable(jax, block, params: dict) -> bool:
     bool
         True when it traces.
     """
-    # the answer may depend on the values that are not numbers (a function of t given as
-    # a parameter): remembered per block and those values (held, so their ids stay theirs)
-    others = tuple(sorted((k, v) for k, v in params.items() if not V.is_number(v)))
-    sig = tuple((k, id(v)) for k, v in others)
+    # numbers and numeric arrays (a per-run row) are traced, as the program traces them;
+    # the answer may depend on the other values (a function of t given as a parameter):
+    # remembered per block and those values (held, so their ids stay theirs), and the
+    # traced arrays' shapes (not their ids: a sweep's fresh arrays would each add one)
+    traced = {k: _traced(v) for k, v in params.items() if _traced(v) is not None}
+    others = tuple(sorted((k, v) for k, v in params.items() if k not in traced))
+    sig = tuple((k, id(v)) for k, v in others) + tuple(
+        (k, np.shape(v)) for k, v in sorted(traced.items())
+    )
     try:
         with _TRACEABLE_LOCK:
             return _TRACEABLE[block][sig][0]
     except (KeyError, TypeError):
         pass
-    numeric = {k: float(v) for k, v in params.items() if V.is_number(v)}
     ns = jax_namespace()
 
     def probe(t, values):
@@ -147,7 +160,7 @@ def traceable(jax, block, params: dict) -> bool:
 
     try:
         with jax.enable_x64(True):
-            jax.eval_shape(probe, 0.0, numeric)
+            jax.eval_shape(probe, 0.0, traced)
         ok = True
     except Exception:  # any failure to trace: the host evaluates it
         ok = False

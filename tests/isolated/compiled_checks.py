@@ -507,6 +507,29 @@ def test_a_time_only_block_that_traces_is_not_tabulated():
     assert tabulated(jax, plan, flat) == {}
 
 
+def test_a_time_only_block_with_a_per_run_parameter_is_probed_once_per_shape():
+    # a Block of time alone written against m, its amplitude per run: it traces (no
+    # table), and new arrays of the same shape reuse the probe's answer (not one entry,
+    # holding its array, per call)
+    from rovctl.engine.compiled_tables import _TRACEABLE
+
+    wave = Block(
+        None,
+        lambda t, x, u, p, m: [p["a"] * m.sin(3.0 * t), 0.1 * m.cos(2.0 * t)],
+        params={"a": 1.0},
+        inputs=[],
+        outputs=["r", "d"],
+        states=[],
+        name="wave",
+        depends={"r": (), "d": ()},
+    )
+    loop = ct.interconnect([_lag(), wave], inplist=[], outlist=["lag.x", "r"])
+    x0 = {"lag_x": [0.5, -1.0]}
+    for i in range(3):
+        _both(loop, 0.2, x0=x0, params={"wave.a": np.array([0.5, 2.0]) + i})
+    assert len(_TRACEABLE[wave]) == 1
+
+
 def test_a_sampled_loop_with_blocks_of_time_alone():
     # inside the discretized world (RK4, 2 substeps: every substep's stages) and one of
     # the sampled loop's own subsystems (read at the samples)
