@@ -195,7 +195,7 @@ def vehicle_bounds(
         :func:`rovctl.simulate`) whose outputs include the vehicle's accelerations
         ``xddot ...``, the controller's ``a_c``, ``e1_c``, ``e2_c`` (and ``s_c``,
         ``h_hat_c`` where the design has them), and with `allocation` or `f_max` the
-        thruster commands ``f1_c ...`` (else the forces ``f1 ...``).
+        thruster commands ``f1_c ...`` (required then: the lagged forces are not read).
     design : VehicleDesign
         The controller's ``design`` attribute.
     params : mapping

@@ -250,9 +250,10 @@ class BoxLeastSquares:
         for _ in range(self.iterations):
             f, held, _, inside, release = self._iterate(t, f, held, scale, m)
             if host and (inside & ~release.any(axis=0)).all():
-                # every column at its optimum, a fixed point of the iteration (the same
-                # numbers again): the host stops early, with the same result
-                break
+                # every column at its optimum, a fixed point of the iteration: one more
+                # gives the same f, so the check below would hold wherever f is finite
+                # (a non-finite t passes the comparisons above, never that check)
+                return f, np.isfinite(f).all(axis=0)
         _, _, x, inside, release = self._iterate(t, f, held, scale, m)
         still = (abs(x - f) <= KKT_RTOL * self._bound).all(axis=0)
         return f, inside & still & ~release.any(axis=0)

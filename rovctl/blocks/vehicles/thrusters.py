@@ -39,6 +39,7 @@ rule of "a thruster at its limit" that the study, the audit and
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Sequence
 
@@ -115,6 +116,8 @@ The allocation clips its commands to the box (rule 4 of :class:`ThrusterAllocati
 saturated command equals its limit but for the rounding of the solver and of a sampled
 or compiled path; :math:`10^{-9}` of the limit (40 nN for the T200) absorbs that rounding
 and nothing a thruster could deliver."""
+
+_UNIT = np.eye(6)  # the wrench rows stacked exactly: sum of unit columns times signals
 
 
 def _geometry(positions, directions) -> tuple[np.ndarray, np.ndarray]:
@@ -344,8 +347,6 @@ class ThrusterAllocation:
         :math:`B_h^+`, zero rows for failed thrusters.
     rank : int
         Rank of :math:`B_h`: 6 when the healthy thrusters span every DOF.
-    solver : rovctl.core.box_qp.BoxLeastSquares or None
-        Step 3 for the healthy thrusters (None when every thruster has failed).
     lost_dofs : tuple of str
         The DOFs (``'surge'`` ... ``'yaw'``) whose pure unit wrench the healthy
         thrusters cannot give (empty when ``rank == 6``). Losing one wrench direction
@@ -394,11 +395,18 @@ class ThrusterAllocation:
         self._healthy = np.flatnonzero(healthy)
         self._pinv_h = self.pinv[healthy]
         self._box = (lo[healthy][:, None], hi[healthy][:, None])
-        self.solver = (
-            BoxLeastSquares(self._bh, ALLOCATION_REGULARISATION, lo[healthy], hi[healthy])
-            if healthy.any()
-            else None
-        )
+
+    @functools.cached_property
+    def solver(self) -> BoxLeastSquares | None:
+        """Step 3 for the healthy thrusters (None when every thruster has failed).
+
+        Made when first needed (its tables take tens of ms): the first saturated wrench
+        on the host, or the first trace of :meth:`forces`.
+        """
+        if not self._healthy.size:
+            return None
+        lo, hi = self._box
+        return BoxLeastSquares(self._bh, ALLOCATION_REGULARISATION, lo[:, 0], hi[:, 0])
 
     def __call__(self, tau: Sequence[float] | np.ndarray) -> np.ndarray:
         r"""Return the thruster forces for a wrench (or for each column of several).
@@ -454,10 +462,9 @@ class ThrusterAllocation:
             The forces, N, in the box; exactly 0 for a failed thruster; NaN where step 3
             did not reach its certified optimum (:class:`ThrusterAllocation`).
         """
-        unit = np.eye(6)
-        t = sum(unit[:, j : j + 1] * tau[j] for j in range(6))  # (6, runs), exact
+        t = sum(_UNIT[:, j : j + 1] * tau[j] for j in range(6))  # (6, runs), exact
         zero = 0.0 * t[0]
-        if self.solver is None:
+        if not self._healthy.size:  # every thruster failed
             return [zero] * self.matrix.shape[1]
         lo, hi = self._box
         f0 = self._pinv_h @ t
