@@ -38,4 +38,17 @@ def test_a_failing_job_raises_when_its_result_is_due():
 def test_numpy_runs_one_job_at_a_time():
     assert workers_for("numpy") == 1
     assert cores() >= 1
-    assert 1 <= workers_for("jax", limit=1) <= 1
+
+
+def test_compiled_jobs_one_per_core_at_most(monkeypatch):
+    from rovctl.engine import parallel
+
+    monkeypatch.setattr(parallel, "jax_available", lambda: True)
+    monkeypatch.setattr(parallel, "cores", lambda: 3)
+    assert workers_for("jax") == 3  # default: one per core
+    assert workers_for("jax", limit=2) == 2
+    assert workers_for("jax", limit=99) == 3  # never more than the cores
+    assert workers_for("jax", limit=0) == 1
+    assert workers_for("numpy", limit=2) == 1
+    monkeypatch.setattr(parallel, "jax_available", lambda: False)
+    assert workers_for("jax") == 1  # without JAX the jobs run NumPy, one at a time

@@ -270,10 +270,7 @@ def _cmd_tune(args) -> int:
     plots_dir(args.plots)
     vary = {}
     for text in args.vary:
-        try:
-            name, rng = parse_range(text)
-        except ValueError as exc:
-            raise ValueError(str(exc).replace("--range", "--vary")) from None
+        name, rng = parse_range(text, "--vary")
         if name in vary:
             raise ValueError(f"--vary {name}: given twice")
         vary[name] = rng

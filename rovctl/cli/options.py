@@ -241,13 +241,15 @@ def low_high(parts: list[str], value: str, what: str) -> tuple[float, float]:
     return lo, hi
 
 
-def parse_range(text: str) -> tuple[str, tuple[float, float]]:
-    """Return ``(name, (low, high))`` of a ``--range NAME=LOW:HIGH``.
+def parse_range(text: str, option: str = "--range") -> tuple[str, tuple[float, float]]:
+    """Return ``(name, (low, high))`` of a ``NAME=LOW:HIGH`` option.
 
     Parameters
     ----------
     text : str
         The option's value.
+    option : str, default '--range'
+        The option, as the errors name it (``--vary`` for the tuning's ranges).
 
     Returns
     -------
@@ -261,8 +263,8 @@ def parse_range(text: str) -> tuple[str, tuple[float, float]]:
     name, sep, value = text.partition("=")
     parts = value.split(":")
     if not sep or not name.strip() or len(parts) != 2:
-        raise ValueError(f"--range must look like NAME=LOW:HIGH, got {text!r}")
-    return name.strip(), low_high(parts, value, f"--range {name.strip()}")
+        raise ValueError(f"{option} must look like NAME=LOW:HIGH, got {text!r}")
+    return name.strip(), low_high(parts, value, f"{option} {name.strip()}")
 
 
 def add_journal(p, chunk: str) -> None:

@@ -339,24 +339,26 @@ def reproduce_output_feedback(
                 raise
             return exc
 
-    done = dict(zip(jobs, in_order(run, loops, workers_for(backend)), strict=True))
+    done = {}
+    for job, resp in zip(jobs, in_order(run, loops, workers_for(backend)), strict=True):
+        done[job] = resp
+        if bar is not None:  # as each run finishes
+            bar.update()
     for design in designs:
         key = design.upper()
         row = {}
         if (design, None) in done:
             row["state_feedback"] = _criteria(done[(design, None)])
-        else:
+        else:  # Table 5.1's run, reused
             row["state_feedback"] = _criteria(state_feedback[key]["response"])
-        if bar is not None:
-            bar.update()
+            if bar is not None:
+                bar.update()
         for kind in observers:
             resp = done[(design, kind)]
             if isinstance(resp, SimulationError):
                 row[kind] = {"diverged_at": resp.time, "error": str(resp)}
             else:
                 row[kind] = _criteria(resp)
-            if bar is not None:
-                bar.update()
         out[key] = row
     if bar is not None:
         bar.close()
