@@ -43,7 +43,6 @@ Run: ``python benchmarks/bench_compiled.py [--runs 1000] [--repeat 2] [--devices
 import argparse
 import os
 import sys
-import time
 import warnings
 
 
@@ -166,13 +165,6 @@ def main():
     print(f"IAE_e1, compiled vs NumPy: largest relative difference {max(agree):.1e}")
 
 
-def wall(fn):
-    """Return (wall s, CPU s) of one call of `fn`."""
-    t0, c0 = time.perf_counter(), time.process_time()
-    fn()
-    return time.perf_counter() - t0, time.process_time() - c0
-
-
 def studies():
     """(e) The jobs whose default is 'auto': 'numpy' and 'auto' side by side, end to end."""
     from rovctl.studies import observer, thesis
@@ -211,8 +203,8 @@ def studies():
     if gens:
         jobs[f"tune ntsmc1, {gens} gen x 15 x {scen} scen"] = tune
     for name, job in jobs.items():
-        wn, cn = wall(lambda job=job: job("numpy"))
-        wa, ca = wall(lambda job=job: job("auto"))
+        wn, cn, _ = timed(lambda job=job: job("numpy"))
+        wa, ca, _ = timed(lambda job=job: job("auto"))
         print(
             f"  {name:36s} numpy {wn:7.1f} / {cn:7.1f}   auto {wa:7.1f} / {ca:7.1f}   "
             f"auto/numpy {wa / wn:.2f}"

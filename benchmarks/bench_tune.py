@@ -30,6 +30,7 @@ import time
 import warnings
 
 import numpy as np
+from _timing import timed  # benchmarks/, the script's own folder
 
 import rovctl
 from rovctl.blocks import thesis_loop
@@ -131,9 +132,7 @@ def main():
     args = ap.parse_args()
     warnings.simplefilter("ignore", rovctl.TheoremConditionWarning)
     if args.full:
-        t0, c0 = time.perf_counter(), time.process_time()
-        _, _, _, res = tuning(30, T_FINAL, args.executor)
-        wall, cpu = time.perf_counter() - t0, time.process_time() - c0
+        wall, cpu, (_, _, _, res) = timed(lambda: tuning(30, T_FINAL, args.executor))
         target = 600 if args.executor == "process" else 240
         where = "process pool (2)" if args.executor == "process" else "serial"
         print(

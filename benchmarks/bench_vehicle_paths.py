@@ -5,7 +5,7 @@ one turn in 60 s, 1 m of depth) is a Python function of t; the compiled engine t
 its reference block on the host (:mod:`rovctl.engine.compiled_tables`). Side by side in
 one run (the machine is shared and noisy; CPU time of this process, the compiled
 engine's threads counted), for the continuous loop of
-:func:`rovctl.blocks.vehicles.vehicle_loop` (computed torque + FTSMC per DOF, RK4 at
+:func:`rovctl.blocks.vehicles.vehicle_loop` (computed torque and a design per DOF, RK4 at
 10 ms, the study's integration step) over the helix's 60 s, LQR per DOF by default (a
 smooth law: the engines agree to rounding; a switching law started on the path, s = 0,
 amplifies the engines' rounding differences from the first step, with or without the
@@ -20,9 +20,9 @@ Run: ``python benchmarks/bench_vehicle_paths.py [--horizon S] [--design NAME]``.
 """
 
 import sys
-import time
 
 import numpy as np
+from _timing import timed  # benchmarks/, the script's own folder
 
 import rovctl
 from rovctl.blocks.vehicles import vehicle_controller, vehicle_loop, vehicle_reference
@@ -30,13 +30,6 @@ from rovctl.engine import compiled
 from rovctl.studies import helix
 
 DT = 1e-2
-
-
-def timed(fn):
-    """Return (result, wall s, CPU s) of ``fn()``."""
-    w, c = time.perf_counter(), time.process_time()
-    out = fn()
-    return out, time.perf_counter() - w, time.process_time() - c
 
 
 def main(argv):
@@ -57,10 +50,10 @@ def main(argv):
     def run(backend):
         return lambda: rovctl.simulate_batch(loop, horizon, backend=backend, **opts)
 
-    want, w_np, c_np = timed(run("numpy"))
+    w_np, c_np, want = timed(run("numpy"))
     before = compiled.trace_count()
-    got, w_first, c_first = timed(run("jax"))
-    _, w_again, c_again = timed(run("jax"))
+    w_first, c_first, got = timed(run("jax"))
+    w_again, c_again, _ = timed(run("jax"))
     traces = compiled.trace_count() - before
     err = np.abs(got.outputs - want.outputs).max() / np.abs(want.outputs).max()
     print(f"helix, {horizon:g} s at {DT * 1e3:g} ms (RK4), {design}, one run:")
