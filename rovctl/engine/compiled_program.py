@@ -70,8 +70,8 @@ class Program:
     """A compiled program and the chunk sizes it has run (traced and compiled) with.
 
     The first call with inputs of new shapes traces and compiles; concurrent first calls
-    of the same shapes (a program shared by batches run from threads) wait for it, and
-    trace once.
+    of the same shapes (a program shared by batches run from threads) wait for it, trace
+    once, and then run side by side.
     """
 
     def __init__(self, fn) -> None:
@@ -88,9 +88,11 @@ class Program:
         with LOCK:
             lock = self._compiling.setdefault(shapes, threading.Lock())
         with lock:
-            out = self.fn(*args)
-            self._compiled.add(shapes)
-        return out
+            if shapes not in self._compiled:  # the first: traces and compiles
+                out = self.fn(*args)
+                self._compiled.add(shapes)
+                return out
+        return self.fn(*args)  # those that waited run at once, not one after another
 
 
 def _leaves(tree) -> list:
