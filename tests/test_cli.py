@@ -167,12 +167,18 @@ def test_a_call_of_main_leaves_the_environment_alone(capsys, monkeypatch):
     # this test process) must not set JAX's cache variables for everything run after it
     import os
 
-    monkeypatch.delitem(sys.modules, "jax", raising=False)  # as before JAX is imported
-    for key in ("JAX_COMPILATION_CACHE_DIR", "ROVCTL_COMPILE_CACHE"):
-        monkeypatch.delenv(key, raising=False)
     from rovctl.core.backend import compile_cache_environment
 
+    # as before JAX is imported (the command below imports nothing of it, so no second
+    # copy of JAX is made while it is out of sys.modules)
+    monkeypatch.delitem(sys.modules, "jax", raising=False)
+    for key in ("JAX_COMPILATION_CACHE_DIR", "ROVCTL_COMPILE_CACHE"):
+        monkeypatch.delenv(key, raising=False)
+    # the unpinned default, as a user has it (the suite pins 'numpy', conftest.py)
+    monkeypatch.setenv(rovctl.config.BACKEND_ENV, "auto")
+    monkeypatch.setitem(rovctl.config.defaults, "backend", "auto")
     keys = set(compile_cache_environment({"XDG_CACHE_HOME": "/x"}))  # what it would set
     assert keys
-    assert main(["simulate", "ntsmc1", "--t-final", "0.01", "--backend", "auto"]) == 0
+    assert main(["designs"]) == 0  # its default backend is 'auto'
+    assert "jax" not in sys.modules
     assert not keys & set(os.environ)
