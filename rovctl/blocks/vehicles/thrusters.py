@@ -312,8 +312,8 @@ class ThrusterAllocation:
     the box-constrained, strictly convex QP (Nocedal & Wright 2006, Algorithm 16.3; the
     bounded-variable least squares of Stark & Parker 1995), started at the clipped
     pseudo-inverse, with :math:`3n` iterations (24 for the Heavy) and its optimality
-    checked after them; its subspace solutions are tabulated when the allocation is
-    made, one per set of free thrusters. The whole rule is one kernel, :meth:`forces`,
+    checked after them; its subspace solutions are tabulated when first needed
+    (:attr:`solver`), one per set of free thrusters. The whole rule is one kernel, :meth:`forces`,
     written against the backend namespace ``m``: the same algorithm on one run, on a
     batch (NumPy) and in the compiled engine (JAX). Over 17,069 random wrenches beyond
     the box (up to 100 times), healthy and with every one or two failed thrusters, random
