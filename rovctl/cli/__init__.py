@@ -66,8 +66,8 @@ REPRODUCE_HELP = """\
 what each choice runs (wall time on a two-core machine on the NumPy engine and
 python-control's path, --backend numpy; baselines, digital and bluerov2 measured with
 other work running; 'all' also with the default backend, compiled with the jax extra):
-  all              table-5.1, observer and output-feedback (101 s; compiled 19-23 s,
-                   8.5 s with the compiled programs cached, see ROVCTL_COMPILE_CACHE)
+  all              table-5.1, observer and output-feedback (101 s; compiled 16-17 s,
+                   8.4 s with the compiled programs cached, see ROVCTL_COMPILE_CACHE)
   table-5.1        Table 5.1: the four designs' criteria beside the printed ones, the
                    chattering index and the theorems' bounds beside measured settling (22 s)
   observer         the observer case of section 5.3, Figures 5.9-5.10 (20 s)

@@ -37,6 +37,8 @@ from types import SimpleNamespace
 
 import numpy as np
 
+from .vector_math import vector_functions
+
 JAX_EXTRA = "pip install 'rovctl[jax]'"
 """How to install the optional compiled backend (named by the error when it is missing)."""
 
@@ -232,7 +234,9 @@ def jax_namespace() -> SimpleNamespace:
     The same functions as :data:`SCALAR` and :data:`ARRAY` (``sin``, ``cos``, ``sign``,
     ``where``, ``clip``, ``round``, ``take``, ``power``, ``number``; ``time`` is itself,
     with ``period``), for equations traced into a compiled program. Values are float64
-    inside the compiled engine's x64 scope.
+    inside the compiled engine's x64 scope. ``sin``, ``cos`` and the logarithm inside
+    ``power`` are those of :mod:`rovctl.core.vector_math` for arrays (polynomials XLA
+    vectorises, within 1 ulp of the C library's), :mod:`jax.numpy`'s for numbers.
 
     Returns
     -------
@@ -246,13 +250,15 @@ def jax_namespace() -> SimpleNamespace:
     """
     global _JAX
     if _JAX is None:
-        _, jnp = load_jax()
+        jax, jnp = load_jax()
+        vf = vector_functions(jnp, jax.lax)
         ns = _of_module(
             "jax",
             jnp,
-            power=_jax_power(jnp),
+            power=_jax_power(jnp, vf.log),
             number=lambda v: jnp.asarray(v, dtype=jnp.float64),
         )
+        ns.sin, ns.cos = vf.sin, vf.cos
         ns.time = ns
         ns.period = _period
         _JAX = ns
@@ -262,24 +268,24 @@ def jax_namespace() -> SimpleNamespace:
 _JAX: SimpleNamespace | None = None
 
 
-def _jax_power(jnp):
+def _jax_power(jnp, log):
     r"""Return the compiled backend's ``power(x, a)`` for :math:`x \ge 0`: :math:`e^{a\ln x}`.
 
     XLA evaluates a float64 ``x ** a`` with a traced exponent by the C library's ``pow``,
-    one element at a time; :math:`\exp(a \ln x)` runs on its vectorised ``exp`` and
-    ``log`` and measured 9.4 against 14.2 ns per element on this project's 2-core machine
-    (``benchmarks/bench_compiled.py``'s loops spend most of their time in these powers).
-    The two differ by a few units in the last place of :math:`a\ln x` (relative
-    :math:`\sim 10^{-15}`). For the contract :math:`x \ge 0`, :math:`a \ge 0` (the
-    designs' exponents; :func:`sig` asks the same) it gives what ``pow`` gives: 1 for
-    :math:`a = 0` (whatever `x`), 0 for :math:`x = 0 < a`, inf for :math:`x = \infty`,
-    NaN for a NaN `x`; outside it, inf at 0 for a negative exponent, as ``pow``, and NaN
-    for a negative `x` (``pow`` is real there only for an integer exponent).
+    one element at a time; :math:`\exp(a \ln x)` runs on XLA's vectorised ``exp`` and
+    `log`, the vectorisable logarithm of :mod:`rovctl.core.vector_math` (XLA's own calls
+    the C library per element). The two differ by a few units in the last place of
+    :math:`a\ln x` (relative :math:`\sim 10^{-15}`). For the contract :math:`x \ge 0`,
+    :math:`a \ge 0` (the designs' exponents; :func:`sig` asks the same) it gives what
+    ``pow`` gives: 1 for :math:`a = 0` (whatever `x`), 0 for :math:`x = 0 < a`, inf for
+    :math:`x = \infty`, NaN for a NaN `x`; outside it, inf at 0 for a negative exponent,
+    as ``pow``, and NaN for a negative `x` (``pow`` is real there only for an integer
+    exponent).
     """
 
     def power(x, a):
         # log(0) = -inf, and exp(a * -inf) = 0 for a > 0: only a = 0 needs its own value
-        return jnp.where(a == 0, 1.0, jnp.exp(a * jnp.log(x)))
+        return jnp.where(a == 0, 1.0, jnp.exp(a * log(x)))
 
     return power
 

@@ -17,7 +17,7 @@ from _user_systems import pendulum_loop  # tests/ is on sys.path (see test_compi
 
 import rovctl
 from rovctl.blocks import DESIGN_NAMES, Block, cases
-from rovctl.core import BackendFallbackWarning
+from rovctl.core import BackendFallbackWarning, vector_math
 from rovctl.core.backend import JAX_EXTRA
 from rovctl.engine import compiled
 from rovctl.engine.solvers import FixedStepSolver
@@ -702,6 +702,102 @@ def _gpus() -> list:
         return jax.devices("gpu")
     except RuntimeError:  # JAX's CPU build, or no GPU
         return []
+
+
+def _ulps(got, want):
+    """|got - want| in units in the last place of ``want`` (0 where both are equal)."""
+    got, want = np.asarray(got), np.asarray(want)
+    same = (got == want) | (np.isnan(got) & np.isnan(want))
+    return np.where(same, 0.0, np.abs(got - want) / np.spacing(np.abs(want)))
+
+
+@pytest.fixture(scope="module")
+def vf():
+    with compiled.x64_scope():
+        yield vector_math.vector_functions(jax.numpy, jax.lax)
+
+
+def test_vector_sin_cos_log_within_one_ulp_of_the_c_library(vf):
+    # NumPy calls the C library (glibc: correctly rounded to within 1 ulp)
+    rng = np.random.default_rng(7)
+    lim = vector_math.REDUCTION_LIMIT
+    x = np.concatenate(
+        [
+            rng.uniform(-10.0, 10.0, 100_000),
+            rng.uniform(-lim, lim, 100_000),
+            np.arange(-3000, 3000) * (np.pi / 2),  # near the zeros: the reduction's test
+            np.arange(-3000, 3000) * (np.pi / 2) + np.pi / 4,  # the kernels' edge
+            10.0 ** rng.uniform(-300.0, 0.0, 20_000),
+        ]
+    )
+    with compiled.x64_scope():
+        for got, want in ((vf.sin, np.sin), (vf.cos, np.cos)):
+            assert _ulps(jax.jit(got)(x), want(x)).max() <= 1.0
+        # normal positive numbers (XLA's CPU code flushes subnormals to zero)
+        y = np.concatenate(
+            [
+                10.0 ** rng.uniform(-307.5, 308.2, 200_000),
+                rng.uniform(0.5, 2.0, 100_000),
+                1.0 + rng.uniform(-1e-7, 1e-7, 10_000),
+                [np.finfo(float).tiny, np.finfo(float).max, 1.0, 2.0, 0.5],
+            ]
+        )
+        assert _ulps(jax.jit(vf.log)(y), np.log(y)).max() <= 1.0
+
+
+def test_vector_functions_special_values_are_the_c_librarys(vf):
+    x = np.array([0.0, -0.0, np.inf, -np.inf, np.nan, -1.0, 1e-300, -1e-300] * 8)
+    assert x.size >= vector_math.MIN_SIZE  # the polynomials, not jax.numpy
+    with compiled.x64_scope(), np.errstate(invalid="ignore", divide="ignore"):
+        for got, want in ((vf.sin, np.sin), (vf.cos, np.cos), (vf.log, np.log)):
+            g, w = np.asarray(jax.jit(got)(x)), want(x)
+            np.testing.assert_array_equal(g, w)
+            np.testing.assert_array_equal(np.signbit(g), np.signbit(w))  # sin(-0) = -0
+
+
+def test_far_arguments_and_small_arrays_go_to_jax_numpy(vf):
+    far = np.linspace(-4.0, 4.0, 64)
+    far[5] = 3.0 * vector_math.REDUCTION_LIMIT  # one far element: the whole array
+    small = np.linspace(-4.0, 4.0, vector_math.MIN_SIZE - 1)
+    with compiled.x64_scope():
+        for x in (far, small):
+            for got, want in ((vf.sin, jax.numpy.sin), (vf.cos, jax.numpy.cos)):
+                np.testing.assert_array_equal(jax.jit(got)(x), jax.jit(want)(x))
+        pos = np.abs(small) + 0.1
+        np.testing.assert_array_equal(jax.jit(vf.log)(pos), jax.jit(jax.numpy.log)(pos))
+
+
+def test_a_large_batch_runs_the_vector_functions_and_equals_numpy(quiet, monkeypatch):
+    traced = []
+    kernel = vector_math._kernel_sin
+    monkeypatch.setattr(vector_math, "_kernel_sin", lambda *a: traced.append(1) or kernel(*a))
+    n = 4 * vector_math.MIN_SIZE  # two chunks of 2 MIN_SIZE on two cores, one on one
+    rng = np.random.default_rng(3)
+    x0 = {"plant_theta": rng.uniform(3.0, 6.0, n), "plant_q": rng.uniform(-3.0, 0.0, n)}
+    loop = cases.design_loop("ntsmc1")  # sin, cos (the disturbance) and powers of errors
+    _both(loop, 0.3, x0=x0, params={"plant.b": rng.uniform(1.8, 2.2, n)}, **KEPT)
+    assert traced  # the polynomials were compiled into the program
+
+
+def _far_angle():
+    """x' = 1, y = sin x + cos x from x0 beyond the three-part reduction's range."""
+    return Block(
+        lambda t, x, u, p, m: [1.0 + 0.0 * x[0]],
+        lambda t, x, u, p, m: [m.sin(x[0]) + m.cos(x[0])],
+        params={},
+        inputs=[],
+        outputs=["y"],
+        states=["x"],
+        name="far",
+    )
+
+
+def test_far_angles_in_a_large_batch_equal_numpy():
+    n = 4 * vector_math.MIN_SIZE
+    x0 = np.linspace(0.0, 2.0, n)
+    x0[-1] = 2.0 * vector_math.REDUCTION_LIMIT
+    kw = dict(x0={"x": x0}, outputs=["y"], errors=("y",), control=None, settling={"y": 0.1})
+    _both(_far_angle(), 0.1, **kw)
 
 
 @pytest.mark.skipif(not _gpus(), reason="needs a GPU and JAX's GPU build (jax[cuda12])")
