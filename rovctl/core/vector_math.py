@@ -68,9 +68,11 @@ _PIO2 = (
 )
 _INVPIO2 = 6.36619772367581382433e-01  # 2 / pi
 _TINY = 2.0**-27  # k_sin.c: sin(x) = x to the last bit below it
-REDUCTION_LIMIT = 823549.6
-"""Largest :math:`|x|` (rad) reduced by :math:`\\pi/2` in three parts: :math:`2^{19}\\pi/2`,
-e_rem_pio2.c's medium case (the quotient then stays below :math:`2^{20}`)."""
+REDUCTION_LIMIT = 1647099.0
+"""Largest :math:`|x|` (rad) reduced by :math:`\\pi/2` in three parts, e_rem_pio2.c's
+medium case (its test ``ix < 0x413921fb``, about :math:`2^{20}\\pi/2`): the quotient stays
+below :math:`2^{20}`, so its products with the 31- to 32-bit parts of :math:`\\pi/2` are
+exact."""
 
 # e_log.c: log(1 + f) = f - f^2/2 + s (f^2/2 + R(s^2)), s = f / (2 + f), on
 # sqrt(2)/2 <= 1 + f < sqrt(2); log(x) = k ln 2 + log(1 + f) with ln 2 = LN2_HI + LN2_LO
