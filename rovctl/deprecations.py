@@ -29,7 +29,7 @@ MODULES = {
     "bounds": ("analysis.bounds.controllers", "analysis.bounds"),
     "comparison": ("studies.comparison",),
     "controllers": ("blocks.controllers.ntsmc",),
-    "convergence": ("analysis.convergence",),
+    "convergence": ("analysis.convergence", "analysis.responses"),
     "criteria": ("studies.tuning.evaluator",),
     "designs": ("studies.registry", "blocks.controllers.catalog"),
     "differentiators": ("blocks.differentiators",),
@@ -61,7 +61,7 @@ MODULES = {
     "solvers": ("engine.solvers", "engine.grid"),
     "sweep": ("engine.sweeps",),
     "thesis": ("studies.thesis", "blocks.cases"),
-    "tuning": ("studies.tuning.search", "studies.tuning.evaluator"),
+    "tuning": ("studies.tuning.search", "studies.tuning.evaluator", "studies.tuning.result"),
     "validation": ("core.validation",),
 }
 """Former module ``rovctl.<key>`` -> the modules (under ``rovctl``) that now hold its names."""

@@ -145,3 +145,45 @@ def test_every_module_has_an_overview_in_the_docs():
     documented = set(re.findall(r"^\.\. automodule:: ([\w.]+)", text, re.M))
     missing = [name for name, _ in _modules() if name != "rovctl" and name not in documented]
     assert not missing, f"docs/modules.rst has no overview of {missing}"
+
+
+MAX_MODULE_LINES = 800
+"""Issue 18's size rule: no module over 800 lines ..."""
+MAX_FUNCTION_CODE_LINES = 120
+"""... and no function over 120 code lines (of its body: not blank, not a comment, not its
+docstring; a function defined inside it is a function of its own)."""
+
+
+def test_no_module_is_over_800_lines():
+    sizes = {name: len(path.read_text().splitlines()) for name, path in _modules()}
+    assert max(sizes.values()) > 100  # the count counts
+    over = {name: n for name, n in sizes.items() if n > MAX_MODULE_LINES}
+    assert not over, over
+
+
+def _code_lines(node: ast.AST, lines: list[str]) -> int:
+    """Code lines of a function's body: without its signature, docstring and nested defs."""
+    own = set(range(node.lineno, node.end_lineno + 1))
+    for sub in ast.walk(node):
+        if sub is not node and isinstance(
+            sub, ast.FunctionDef | ast.AsyncFunctionDef | ast.ClassDef
+        ):
+            own -= set(range(sub.lineno, sub.end_lineno + 1))
+    first = node.body[0]
+    own -= set(range(node.lineno, first.lineno))  # the signature
+    if isinstance(first, ast.Expr) and isinstance(first.value, ast.Constant):
+        own -= set(range(first.lineno, first.end_lineno + 1))
+    return sum(1 for i in own if lines[i - 1].strip() and not lines[i - 1].strip().startswith("#"))
+
+
+def test_no_function_is_over_120_code_lines():
+    sizes = {}
+    for name, path in _modules():
+        text = path.read_text()
+        lines = text.splitlines()
+        for node in ast.walk(ast.parse(text)):
+            if isinstance(node, ast.FunctionDef | ast.AsyncFunctionDef):
+                sizes[f"{name}.{node.name}"] = _code_lines(node, lines)
+    assert sizes["rovctl.studies.tuning.search.tune"] > 50  # the count counts
+    over = {k: n for k, n in sizes.items() if n > MAX_FUNCTION_CODE_LINES}
+    assert not over, over

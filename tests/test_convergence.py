@@ -8,13 +8,8 @@ import pytest
 from scipy.integrate import solve_ivp
 
 from rovctl import ODE4
-from rovctl.analysis.convergence import (
-    KINDS,
-    classify_convergence,
-    classify_response,
-    measured_settling,
-    reaching_time,
-)
+from rovctl.analysis.convergence import KINDS, classify_convergence
+from rovctl.analysis.responses import classify_response, measured_settling, reaching_time
 from rovctl.engine import fixed_grid
 
 

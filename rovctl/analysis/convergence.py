@@ -1,4 +1,4 @@
-r"""How a signal converges, measured: settling to a band, reaching time, convergence type.
+r"""How a signal converges: finite time, exponentially or polynomially, read from a record.
 
 :func:`classify_convergence` tells finite-time, exponential and polynomial convergence
 apart from a sampled record, or says it cannot. It works on the *envelope*
@@ -145,27 +145,17 @@ The gauge, step by step:
 from __future__ import annotations
 
 import math
-import warnings
 from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
+from .envelope import corners, last_flank, level_crossings, weighted_slope
 from .halfturns import half_turns, shrinking, steady_decay, step_scale, zero_crossings
-from .metrics import settling_time
 
-__all__ = [
-    "KINDS",
-    "ConvergenceResult",
-    "classify_convergence",
-    "classify_response",
-    "measured_settling",
-    "reaching_time",
-]
+__all__ = ["KINDS", "ConvergenceResult", "classify_convergence"]
 
 KINDS = ("finite-time", "exponential", "polynomial", "not converging", "undetermined")
 """The possible values of ``kind`` of :class:`ConvergenceResult`."""
-
-_TINY = 1e-300
 
 
 @dataclass(frozen=True)
@@ -215,22 +205,6 @@ class ConvergenceResult:
     def as_dict(self) -> dict:
         """Return the fields as a plain dict (for JSON)."""
         return asdict(self)
-
-
-def _crossings(t, env, levels):
-    """Return the times the non-increasing ``env`` first drops to each level (log-interp)."""
-    neg = -env  # non-decreasing
-    idx = np.searchsorted(neg, -levels, side="left")  # first j with env[j] <= level
-    out = np.full(levels.size, np.nan)
-    ok = (idx > 0) & (idx < env.size)
-    j = idx[ok]
-    hi = np.log(np.maximum(env[j - 1], _TINY))
-    lo = np.log(np.maximum(env[j], _TINY))
-    lv = np.log(levels[ok])
-    frac = np.where(hi > lo, (hi - lv) / np.where(hi > lo, hi - lo, 1.0), 0.0)
-    out[ok] = t[j - 1] + np.clip(frac, 0.0, 1.0) * (t[j] - t[j - 1])
-    out[idx == 0] = t[0]
-    return out
 
 
 _PRECISION = 1e-13
@@ -342,7 +316,7 @@ def classify_convergence(
     # The suffix max is biased low over the record's last stretch (the max of fewer
     # samples, e.g. between an oscillation's last peak and its unseen next one).
     margin = _MARGIN_CHATTER if details["floor_source"] in ("chattering", "noise") else _MARGIN
-    low = max(margin * level_floor, float(env[int(0.95 * (n - 1))]), _last_flank(a, env))
+    low = max(margin * level_floor, float(env[int(0.95 * (n - 1))]), last_flank(a, env))
     details["floor_reached"] = reached
     if x is not None:
         # An oscillating decay is read by its half-turns first (step 2).
@@ -371,7 +345,7 @@ def classify_convergence(
     # is a corner only where no later sample reaches that level.
     base = low * (1.0 - 1e-9)
     env_c = np.maximum(env, base)
-    corner = _corners(np.maximum(a, base), env_c, x)
+    corner = corners(np.maximum(a, base), env_c, x)
     ctx = _Context(
         t,
         env_c,
@@ -420,56 +394,6 @@ def _validated(t, x, floor, min_decades):
     if not (math.isfinite(min_decades) and min_decades > 0):
         raise ValueError(f"min_decades must be > 0, got {min_decades!r}")
     return t, signed, a
-
-
-def _runs(c: np.ndarray):
-    """Start and stop positions in ``c`` of its runs of consecutive indices."""
-    ends = np.flatnonzero(np.diff(c) > 1)
-    return np.concatenate(([0], ends + 1)), np.concatenate((ends, [c.size - 1]))
-
-
-def _last_flank(a: np.ndarray, env: np.ndarray) -> float:
-    """Return the last peak's level if the record ends on the flank after it, else 0.
-
-    Below an oscillation's last peak the envelope follows the flank down to the record's
-    end (the next peak is never seen): that stretch is no decay. A final run of the
-    signal being its own future maximum that is shorter than the flat stretch before it
-    is such a flank; a long final run is a monotone decay and is read to its end.
-    """
-    c = np.flatnonzero(a >= env)
-    if c.size < 3:
-        return 0.0
-    starts, stops = _runs(c)
-    if starts.size < 2:
-        return 0.0
-    final = c[stops[-1]] - c[starts[-1]]
-    flat_before = c[starts[-1]] - c[stops[-2]]
-    return float(a[c[starts[-1]]]) if final < flat_before else 0.0
-
-
-def _corners(a: np.ndarray, env: np.ndarray, x: np.ndarray | None = None) -> np.ndarray:
-    """Return the samples the envelope is read through: its peaks, and monotone stretches.
-
-    The signal is its own future maximum (``a == env``) in runs: a monotone decay is one
-    run; an oscillating decay has a run down each flank after a peak, then a flat stretch
-    of the envelope until the next peak. A run followed by a flat stretch longer than
-    itself keeps only its first sample (the peak), so the envelope runs from peak to peak;
-    so does a run after which the signal ``x`` (when given, one component) has changed
-    sign: that run is the flank of an oscillation towards its zero crossing.
-    """
-    c = np.flatnonzero(a >= env)
-    if c.size < 3:
-        return c
-    starts, stops = _runs(c)
-    length = c[stops] - c[starts]
-    flat = np.concatenate((c[starts[1:]] - c[stops[:-1]], [0]))
-    whole = flat <= length
-    if x is not None and starts.size > 1:
-        peaks = np.sign(x[c[starts]])
-        whole[:-1] &= peaks[1:] == peaks[:-1]
-    keep = np.repeat(whole, stops - starts + 1)  # each sample of a run kept whole
-    keep[starts] = True
-    return c[keep]
 
 
 _ROUGH = 0.25
@@ -585,20 +509,6 @@ class _Context:
     thr: float = 0.0
 
 
-def _wfit(x: np.ndarray, y: np.ndarray, w: np.ndarray) -> tuple[float, float]:
-    """Weighted least-squares slope of y on x and its standard error."""
-    if x.size < 2:
-        return 0.0, math.inf
-    xm, ym = float(w @ x / w.sum()), float(w @ y / w.sum())
-    sxx = float(w @ (x - xm) ** 2)
-    if sxx <= 0.0:
-        return 0.0, math.inf
-    slope = float(w @ ((x - xm) * (y - ym)) / sxx)
-    resid = y - ym - slope * (x - xm)
-    s2 = float(w @ resid**2) / max(x.size - 2, 1)
-    return slope, math.sqrt(s2 / sxx)
-
-
 def _from_levels(ctx: _Context, nlev: int, details: dict) -> ConvergenceResult:
     """Classify from the crossing times of ``nlev`` logarithmic levels (steps 2-4)."""
     t, env = ctx.t, ctx.env
@@ -608,7 +518,7 @@ def _from_levels(ctx: _Context, nlev: int, details: dict) -> ConvergenceResult:
     # Crossings of the envelope through its corners (the samples where the signal is its
     # own future maximum): through an oscillation's peaks rather than along its stairs.
     corner = ctx.corner
-    tc = _crossings(t[corner], env[corner], levels)
+    tc = level_crossings(t[corner], env[corner], levels)
     good = np.isfinite(tc)
     # Levels inside one stair (between two corners) share one interpolated segment: keep
     # the first of them, so that each point of the fit spans at least one stair.
@@ -653,17 +563,17 @@ def _from_levels(ctx: _Context, nlev: int, details: dict) -> ConvergenceResult:
     w = span[use]
     tail = min(int(np.searchsorted(x, 0.5 * x[-1] + 0.5 * x[0])), use.size - 4)
     xt, yt, wt = x[tail:], y[tail:], w[tail:]
-    kappa, se = _wfit(xt, yt, wt)
+    kappa, se = weighted_slope(xt, yt, wt)
     # The quarters are compared on the gaps of two samples or more where the tail has
     # four of them: sampling bends shorter ones (an accelerating decay's last levels).
     fine = gaps[use][tail:] >= 2.0 * dt_loc[use][tail:]
     if np.count_nonzero(fine) >= 4:
         xt, yt, wt = xt[fine], yt[fine], wt[fine]
     mid = max(2, min(xt.size - 2, int(np.searchsorted(xt, 0.5 * (xt[0] + xt[-1])))))
-    k_3, se_3 = _wfit(xt[: mid + 1], yt[: mid + 1], wt[: mid + 1])
-    k_4, se_4 = _wfit(xt[mid - 1 :], yt[mid - 1 :], wt[mid - 1 :])
+    k_3, se_3 = weighted_slope(xt[: mid + 1], yt[: mid + 1], wt[: mid + 1])
+    k_4, se_4 = weighted_slope(xt[mid - 1 :], yt[mid - 1 :], wt[mid - 1 :])
     details |= {"kappa": kappa, "kappa_se": se, "kappa_quarters": [k_3, k_4]}
-    k_h = _wfit(x[: tail + 1], y[: tail + 1], w[: tail + 1])[0]
+    k_h = weighted_slope(x[: tail + 1], y[: tail + 1], w[: tail + 1])[0]
     details["kappa_head"] = k_h
     # The exponent: from the tail's first quarter, the farther from the floor (which bends
     # the last one); the quarters agree within 20 % (below).
@@ -696,7 +606,7 @@ def _from_levels(ctx: _Context, nlev: int, details: dict) -> ConvergenceResult:
         # exponential giving way to a slower one) shows growing gaps over the tail too,
         # but their growth stops: the last crossings are evenly spaced again.
         n_end = max(4, xt.size // 3)
-        k_end, se_end = _wfit(xt[-n_end:], yt[-n_end:], wt[-n_end:])
+        k_end, se_end = weighted_slope(xt[-n_end:], yt[-n_end:], wt[-n_end:])
         details |= {"kappa_end": k_end, "kappa_end_se": se_end}
         if k_end + 3.0 * se_end < 0.5 * kappa:
             return result(
@@ -859,122 +769,3 @@ def _finite_time(ctx, result, kappa, k_exp, extrap, details):
         exponent=qexp,
         settle_time=t_ref,
     )
-
-
-# --- measured settling of responses -----------------------------------------------------
-
-
-def _signal(response, signal: str):
-    if getattr(response, "outputs", None) is None:
-        raise ValueError(
-            "response has no time series (a metrics-only batch); pass settling={signal: tol} "
-            "to rovctl.simulate_batch and read metrics['settle_<signal>']"
-        )
-    labels = list(getattr(response, "output_labels", []) or [])
-    if signal not in labels:
-        raise ValueError(f"signal {signal!r} is not an output of the response; have {labels}")
-    y = np.asarray(response.outputs, dtype=float)
-    i = labels.index(signal)
-    if y.ndim == 1:  # a squeezed single-output response
-        return np.asarray(response.time, dtype=float), y
-    return np.asarray(response.time, dtype=float), (y[i] if y.ndim == 2 else y[:, i, :])
-
-
-def measured_settling(response, signal: str, tol: float):
-    """Settling time of a named output of a response to the band ``|y| <= tol``.
-
-    Wraps :func:`rovctl.analysis.settling_time`: the first sample time after which the
-    signal stays inside the band until the end of the run (``inf`` if it ends outside).
-
-    Parameters
-    ----------
-    response : control.TimeResponseData or batch result
-        A response with ``time``, ``outputs`` and ``output_labels`` (as from
-        :func:`rovctl.simulate`), or a batch result whose ``outputs`` have shape
-        (n_runs, n_outputs, n_times).
-    signal : str
-        Output name, e.g. ``'e1'``, ``'e2'``, ``'s'``.
-    tol : float
-        Half-width of the band, in the signal's unit; > 0.
-
-    Returns
-    -------
-    float or numpy.ndarray
-        Settling time in s; shape (n_runs,) for a batch result.
-
-    Examples
-    --------
-    >>> import numpy as np, control as ct
-    >>> from rovctl.analysis.convergence import measured_settling
-    >>> t = np.linspace(0.0, 10.0, 1001)
-    >>> resp = ct.TimeResponseData(t, np.exp(-t)[None], output_labels=["e1"], issiso=False)
-    >>> round(measured_settling(resp, "e1", 1e-2), 2)  # ln(100) = 4.605...
-    4.61
-    """
-    if not (isinstance(tol, (int, float, np.floating)) and math.isfinite(tol) and tol > 0):
-        raise ValueError(f"tol must be a finite number > 0, got {tol!r}")
-    if not isinstance(signal, str):
-        raise ValueError(f"signal must be an output name (str), got {signal!r}")
-    t, y = _signal(response, signal)
-    return settling_time(t, y, float(tol))
-
-
-def reaching_time(response, signal: str = "s", tol: float | None = None):
-    """Reaching time of the sliding variable: settling time of ``s`` to ``|s| <= tol``.
-
-    The same call as :func:`measured_settling` with the sliding variable as the default
-    signal.
-
-    Parameters
-    ----------
-    response : control.TimeResponseData or batch result
-        As for :func:`measured_settling`.
-    signal : str, default 's'
-        Name of the sliding-variable output.
-    tol : float
-        Band half-width for ``s``; > 0. (Passing it second, ``reaching_time(resp,
-        1e-3)``, the former order, still works with a deprecation warning.)
-
-    Returns
-    -------
-    float or numpy.ndarray
-        Reaching time in s (``inf`` if ``s`` ends outside the band).
-    """
-    if not isinstance(signal, str):
-        warnings.warn(
-            "reaching_time(response, tol) is deprecated; use reaching_time(response, "
-            "signal, tol) (the order of measured_settling)",
-            DeprecationWarning,
-            stacklevel=2,
-        )
-        signal, tol = ("s" if tol is None else tol), signal
-    if tol is None:
-        raise TypeError("reaching_time: tol (the band half-width) is required")
-    return measured_settling(response, signal, tol)
-
-
-def classify_response(
-    response, signal: str, *, floor: float | None = None, min_decades: float = 2.0
-) -> ConvergenceResult | list[ConvergenceResult]:
-    """Apply :func:`classify_convergence` to a named output of a response.
-
-    Parameters
-    ----------
-    response : control.TimeResponseData or batch result
-        As for :func:`measured_settling`.
-    signal : str
-        Output name.
-    floor : float, optional
-        Numerical floor, see :func:`classify_convergence`.
-    min_decades : float, default 2
-        See :func:`classify_convergence`.
-
-    Returns
-    -------
-    ConvergenceResult or list of ConvergenceResult
-        One result, or one per run for a batch result.
-    """
-    t, y = _signal(response, signal)
-    if y.ndim == 1:
-        return classify_convergence(t, y, floor=floor, min_decades=min_decades)
-    return [classify_convergence(t, row, floor=floor, min_decades=min_decades) for row in y]
