@@ -6,10 +6,11 @@ the worker-kill tests), so the checks that load JAX, ``tests/isolated/compiled_c
 (the compiled engine against the NumPy engine to 1e-9 on every design's loop, the
 observers, a user's block, every solver, non-finite runs, the digital study's sampled
 loops and one with every hardware block, callable inputs, blocks of time alone tabulated
-on the host, rates, the refusals) and
+on the host, rates, the refusals), ``tests/isolated/compiled_kernel_checks.py`` (the
+vehicle's blocks, the vectorised sin, cos and log, a GPU) and
 ``tests/isolated/backend_checks.py`` (the default backend 'auto', ``simulate`` compiled,
 the cost guard on the compiled path), run here in fresh ``python -m pytest`` processes
-instead, one per file (each its own xdist group, so the two run on both workers), each
+instead, one per file (each its own xdist group, so they spread over both workers), each
 exiting when its checks are done.
 """
 
@@ -21,7 +22,7 @@ import sys
 import pytest
 
 HERE = pathlib.Path(__file__).parent
-CHECKS = ("compiled_checks.py", "backend_checks.py")
+CHECKS = ("compiled_checks.py", "compiled_kernel_checks.py", "backend_checks.py")
 """The files of tests/isolated/ (the default backend is not pinned there: 'auto')."""
 
 

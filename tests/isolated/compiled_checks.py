@@ -13,48 +13,17 @@ import control as ct
 import jax
 import numpy as np
 import pytest
+from _engines import RTOL, assert_same, both_engines  # tests/isolated/, this file's folder
 from _user_systems import pendulum_loop  # tests/ is on sys.path (see test_compiled.py)
 
 import rovctl
 from rovctl.blocks import DESIGN_NAMES, Block, cases
-from rovctl.core import BackendFallbackWarning, vector_math
+from rovctl.core import BackendFallbackWarning
 from rovctl.core.backend import JAX_EXTRA
 from rovctl.engine import compiled
 from rovctl.engine.solvers import FixedStepSolver
 from rovctl.studies import digital
 from rovctl.studies.comparison import design_factories
-
-RTOL = 1e-9
-
-
-def _assert_same(got, want):
-    """Every metric, flag and kept sample of two BatchResults agree to RTOL."""
-    np.testing.assert_array_equal(got.finite, want.finite)
-    np.testing.assert_array_equal(got.nonfinite_time, want.nonfinite_time)
-    assert set(got.metrics) == set(want.metrics)
-    for name, w in want.metrics.items():
-        g = got.metrics[name]
-        fin = np.isfinite(w)
-        np.testing.assert_array_equal(g[~fin], w[~fin], err_msg=name)  # NaN, inf alike
-        np.testing.assert_allclose(g[fin], w[fin], rtol=RTOL, atol=0, err_msg=name)
-    assert got.output_labels == want.output_labels
-    if want.outputs is None:
-        assert got.outputs is None
-        return
-    np.testing.assert_array_equal(got.time, want.time)
-    assert got.outputs.shape == want.outputs.shape
-    np.testing.assert_array_equal(np.isnan(got.outputs), np.isnan(want.outputs))
-    # each signal of each run, relative to its largest magnitude (as tests/test_batch.py)
-    scale = np.nanmax(np.abs(want.outputs), axis=2, keepdims=True)
-    err = np.nan_to_num(np.abs(got.outputs - want.outputs)) / np.maximum(scale, 1e-300)
-    assert err.max() <= RTOL, float(err.max())
-
-
-def _both(loop, t_final, **kw):
-    want = rovctl.simulate_batch(loop, t_final, backend="numpy", **kw)
-    got = rovctl.simulate_batch(loop, t_final, backend="jax", **kw)
-    _assert_same(got, want)
-    return got, want
 
 
 def _mismatch(n=3):
@@ -71,7 +40,7 @@ KEPT = dict(outputs=["theta", "q", "u"], settling={"e1": 0.5, "s": 0.05})
 @pytest.mark.parametrize("design", DESIGN_NAMES)
 def test_every_design_equals_numpy(design, quiet):
     x0, params = _mismatch()
-    _both(LOOPS[design], 0.5, x0=x0, params=params, **KEPT)
+    both_engines(LOOPS[design], 0.5, x0=x0, params=params, **KEPT)
 
 
 def test_new_values_do_not_recompile(quiet):
@@ -85,7 +54,7 @@ def test_new_values_do_not_recompile(quiet):
     other = dict(KEPT, settling={"e1": 0.2, "s": 0.5}, x0=x0, params=params)
     got = rovctl.simulate_batch(loop, 0.5, backend="jax", **other)
     assert compiled.trace_count() == before  # new gains, states, tolerances: same program
-    _assert_same(got, rovctl.simulate_batch(loop, 0.5, backend="numpy", **other))
+    assert_same(got, rovctl.simulate_batch(loop, 0.5, backend="numpy", **other))
     # the counter does count: a new loop is one more program
     rovctl.simulate_batch(rovctl.blocks.sig_half_system(), 0.1, x0={"x": [1.0]}, backend="jax")
     assert compiled.trace_count() == before + 1
@@ -102,13 +71,13 @@ def test_observer_loops_equal_numpy(first, second):
         control=None,
         settling={"q_hat": 1.0},
     )
-    _both(loop, 0.5, **kw)
+    both_engines(loop, 0.5, **kw)
     before = compiled.trace_count()
     # the case's other observer of the same equations differs in parameters only: they
     # are inputs of the program, so it runs without a new compilation
     other = cases.case_observer(second or "super_twisting_theorem_gains").params
     keys = ("obs_n",) if second else ("st_k1", "st_k2")
-    _both(loop, 0.5, params={k: other[k] for k in keys}, **kw)
+    both_engines(loop, 0.5, params={k: other[k] for k in keys}, **kw)
     assert compiled.trace_count() == before
 
 
@@ -138,7 +107,7 @@ def _user_block():
 def test_user_block_with_an_input_on_the_grid():
     blk = _user_block()
     t = rovctl.engine.fixed_grid(0.0, 1.0, 1e-3)
-    _both(
+    both_engines(
         blk,
         1.0,
         x0={"pos": [1.0, -0.5, 2.0, 0.2]},
@@ -167,7 +136,7 @@ def test_non_finite_runs_stop_as_in_numpy():
     x0 = {"x": [0.4, 2.0, -1.0, 4.0]}
     kw = dict(x0=x0, dt=1e-3, errors=("x",), control=None, settling={"x": 0.5})
     with pytest.warns(RuntimeWarning, match="2 of 4 runs went non-finite"):
-        got, _ = _both(_blow_up(), 1.0, **kw)
+        got, _ = both_engines(_blow_up(), 1.0, **kw)
     np.testing.assert_array_equal(got.finite, [True, False, True, False])
     # blown up within a few steps of the singularity t = 1/x0 (RK4 overshoots it)
     assert 0.5 - 1e-3 <= got.nonfinite_time[1] <= 0.55
@@ -191,12 +160,12 @@ class Ralston(FixedStepSolver):
 @pytest.mark.parametrize("solver", ["ode1", "ode2", "ode3", "ode4", "ode5", Ralston])
 def test_every_tableau_equals_numpy(solver):
     sta = rovctl.blocks.super_twisting_error_system()
-    _both(sta, 0.5, x0={"e1": [1.0, -2.0], "e2": [0.0, 1.0]}, solver=solver, errors=("e1",))
+    both_engines(sta, 0.5, x0={"e1": [1.0, -2.0], "e2": [0.0, 1.0]}, solver=solver, errors=("e1",))
 
 
 def test_decimated_series_and_a_shortened_last_step():
     sta = rovctl.blocks.super_twisting_error_system()
-    got, _ = _both(sta, 1.0005, x0={"e1": [1.0, -2.0]}, decimate=3, settling={"e1": 0.01})
+    got, _ = both_engines(sta, 1.0005, x0={"e1": [1.0, -2.0]}, decimate=3, settling={"e1": 0.01})
     assert got.time[-1] == 0.999  # point 999 of 1002; the last, 1.0005, is not a multiple of 3
 
 
@@ -209,7 +178,7 @@ def test_a_batch_split_over_the_cores(monkeypatch):
     before = compiled.trace_count()
     split = rovctl.simulate_batch(sta, 0.5, backend="jax", **kw)  # chunks of 3 and 2 (+1)
     assert compiled.trace_count() == before + 1  # one program for both chunks
-    _assert_same(split, rovctl.simulate_batch(sta, 0.5, backend="numpy", **kw))
+    assert_same(split, rovctl.simulate_batch(sta, 0.5, backend="numpy", **kw))
 
 
 def test_float64_is_scoped():
@@ -266,7 +235,7 @@ def test_a_loop_that_cannot_compile(make, name):
     with pytest.warns(BackendFallbackWarning, match=name) as rec:
         got = rovctl.simulate_batch(loop, 0.2, backend="auto")
     assert len(rec) == 1
-    _assert_same(got, rovctl.simulate_batch(loop, 0.2, backend="numpy"))
+    assert_same(got, rovctl.simulate_batch(loop, 0.2, backend="numpy"))
 
 
 def test_what_the_compiled_engine_refuses():
@@ -282,7 +251,7 @@ def test_what_the_compiled_engine_refuses():
         with pytest.warns(BackendFallbackWarning, match=name) as rec:
             got = rovctl.simulate_batch(system, 0.1, backend="auto")
         assert len(rec) == 1
-        _assert_same(got, rovctl.simulate_batch(system, 0.1, backend="numpy"))
+        assert_same(got, rovctl.simulate_batch(system, 0.1, backend="numpy"))
 
 
 # --- sampled loops, callable inputs, rates, values at settling --------------------------------
@@ -310,7 +279,7 @@ def test_the_digital_study_loops_equal_numpy(design, Ts, delay, quiet):
         qdot=qdot,
     )
     kept = [y for y in digital._KEPT if y in loop.output_labels]
-    _both(loop, 1.0, n_runs=len(names), params=params, outputs=kept, settling={"e1": 0.01})
+    both_engines(loop, 1.0, n_runs=len(names), params=params, outputs=kept, settling={"e1": 0.01})
 
 
 def test_the_digital_study_on_the_compiled_engine(monkeypatch, quiet):
@@ -352,13 +321,13 @@ def test_a_sampled_loop_with_every_hardware_block_equals_numpy(quiet):
         inputs=lambda t: 0.2 * np.sin(3.0 * t),
         settling={"e1": 0.05},
     )
-    got, _ = _both(loop, 0.5, **kw)
+    got, _ = both_engines(loop, 0.5, **kw)
     assert np.ptp(got.signal("theta_m")[:, 10] - got.signal("theta")[:, 10]) > 0  # noisy
     before = compiled.trace_count()
     # other noise levels, limits and input values of the same shapes: the same program
     kw["params"] = {"noise.noise_std": np.array([2e-3, 0.0, 1e-3]), "rate_limit.rate": 50.0}
     kw["inputs"] = lambda t: 0.1 + 0.0 * t
-    _both(loop, 0.5, **kw)
+    both_engines(loop, 0.5, **kw)
     assert compiled.trace_count() == before
 
 
@@ -391,10 +360,10 @@ def test_a_sampled_loop_at_other_sample_times_runs_the_same_program(quiet):
         outputs=["theta", "theta_m", "qdot_m", "u"],
         settling={"e1": 0.5},
     )
-    _both(loop(2e-3), 0.25, **kw)
+    both_engines(loop(2e-3), 0.25, **kw)
     before = compiled.trace_count()
     for Ts in (5e-3, 1e-3):
-        got, _ = _both(loop(Ts), 0.25, **kw)
+        got, _ = both_engines(loop(Ts), 0.25, **kw)
         assert got.time[1] == Ts
     assert compiled.trace_count() == before
     # the systems are compared by identity: another controller object (of equal gains)
@@ -406,7 +375,7 @@ def test_a_sampled_loop_at_other_sample_times_runs_the_same_program(quiet):
 def test_callable_inputs_at_every_stage_time(quiet):
     free = rovctl.tracking_loop(rovctl.ntsmc1(warn=False))  # d is a loop input
     # ode4: stages at c = 1/2 (twice) and c = 1, each reading the callable at its own time
-    _both(free, 0.5, inputs=lambda t: 0.3 * np.sin(7.0 * t), **KEPT)
+    both_engines(free, 0.5, inputs=lambda t: 0.3 * np.sin(7.0 * t), **KEPT)
 
 
 def test_rates_and_values_at_settling_equal_numpy(quiet):
@@ -432,7 +401,7 @@ def test_rates_and_values_at_settling_equal_numpy(quiet):
         ),
         dataclasses.replace(want, outputs=plain, output_labels=list(kept)),
     )
-    _assert_same(*both)  # every metric (the values at settling too) and signal to 1e-9
+    assert_same(*both)  # every metric (the values at settling too) and signal to 1e-9
     # a rate is the difference quotient (y(x + eps f) - y(x)) / eps: the two engines' y,
     # equal to rounding (measured here), differ by at most that, twice, over eps
     for y, j in zip(kw["rates"], rated, strict=True):
@@ -495,7 +464,7 @@ def test_blocks_of_time_alone_are_read_at_every_stage_time(solver):
     flat = flatten(plan, [dict(p.params) for p in plan.parts], [])
     assert [p.name for p in tabulated(jax, plan, flat).values()] == ["reference", "dist"]
     kw = dict(x0={"lag_x": [0.5, -1.0]}, solver=solver, dt=0.01, settling={"lag.x": 0.05})
-    _both(loop, 0.3, **kw)
+    both_engines(loop, 0.3, **kw)
 
 
 def test_a_time_only_block_that_traces_is_not_tabulated():
@@ -526,7 +495,7 @@ def test_a_time_only_block_with_a_per_run_parameter_is_probed_once_per_shape():
     loop = ct.interconnect([_lag(), wave], inplist=[], outlist=["lag.x", "r"])
     x0 = {"lag_x": [0.5, -1.0]}
     for i in range(3):
-        _both(loop, 0.2, x0=x0, params={"wave.a": np.array([0.5, 2.0]) + i})
+        both_engines(loop, 0.2, x0=x0, params={"wave.a": np.array([0.5, 2.0]) + i})
     assert len(_TRACEABLE[wave]) == 1
 
 
@@ -544,16 +513,16 @@ def test_a_sampled_loop_with_blocks_of_time_alone():
     )
     world = rovctl.discretize(world, 0.02, method="ode4", substeps=2, name="world")
     loop = ct.interconnect([world, dist], inplist=[], outlist=["x", "r", "d"], name="held")
-    _both(loop, 0.4, x0={"world_lag_x": [0.5, -1.0]})
+    both_engines(loop, 0.4, x0={"world_lag_x": [0.5, -1.0]})
 
 
 def test_time_only_parameters_one_per_batch():
     loop = _time_only_loop()
     x0 = {"lag_x": [0.5, -1.0]}
-    _both(loop, 0.2, x0=x0)
+    both_engines(loop, 0.2, x0=x0)
     before = compiled.trace_count()
     # another amplitude, another function of t: another table, the same program
-    _both(loop, 0.2, x0=x0, params={"dist.a": 0.7, "dist.wave": lambda t: np.cos(5.0 * t)})
+    both_engines(loop, 0.2, x0=x0, params={"dist.a": 0.7, "dist.wave": lambda t: np.cos(5.0 * t)})
     assert compiled.trace_count() == before
     per_run = {"dist.a": np.array([0.1, 0.3])}  # a table per run: refused, named
     why = r"system 'dist' has no inputs and no states .* parameter 'a' varies per run"
@@ -562,7 +531,7 @@ def test_time_only_parameters_one_per_batch():
     with pytest.warns(BackendFallbackWarning, match=why) as rec:
         got = rovctl.simulate_batch(loop, 0.2, x0=x0, params=per_run, backend="auto")
     assert len(rec) == 1
-    _assert_same(got, rovctl.simulate_batch(loop, 0.2, x0=x0, params=per_run, backend="numpy"))
+    assert_same(got, rovctl.simulate_batch(loop, 0.2, x0=x0, params=per_run, backend="numpy"))
 
 
 def test_tables_that_would_not_fit_are_refused_before_they_are_made(monkeypatch):
@@ -632,181 +601,3 @@ def test_a_process_pool_does_not_fork_once_jax_is_loaded():
         assert pool._mp_context.get_start_method() == "spawn"
     finally:
         close()
-
-
-def test_vehicle_loop_compiles_and_equals_numpy():
-    # the 6-DOF vehicle loop (computed torque + FTSMC per DOF) with per-run model error,
-    # current and poses: the compiled program gives the NumPy engine's runs
-    from rovctl.blocks.vehicles import vehicle_controller, vehicle_loop
-
-    loop = vehicle_loop(vehicle_controller("ftsmc", warn=False))
-    rng = np.random.default_rng(3)
-    n = 3
-    opts = dict(
-        x0={"vehicle_x": rng.uniform(-1, 1, n), "vehicle_psi": rng.uniform(-0.5, 0.5, n)},
-        params={
-            "Vc_N": rng.uniform(-0.2, 0.2, n),
-            "controller.m_hat": rng.uniform(12, 15, n),
-            "controller.zg_hat": 0.01,
-        },
-        dt=5e-3,
-        outputs=["x", "psi", "tau_X", "a_psi"],
-        progress=False,
-        solver="ode1",  # one stage traced: the compilation of this large loop stays short
-    )
-    want = rovctl.simulate_batch(loop, 0.2, **opts)
-    got = rovctl.simulate_batch(loop, 0.2, backend="jax", **opts)
-    _assert_same(got, want)
-
-
-def test_the_thruster_lag_compiles_and_saturates_as_in_numpy():
-    # commands beyond the box (-10, 20) N: the clipped first-order lag of both engines
-    from rovctl.blocks.vehicles import thruster_lag
-
-    lag = thruster_lag(0.05, n=2, f_min=-10.0, f_max=20.0)
-    got, _ = _both(lag, 0.2, x0={"f1": [0.0, 5.0]}, inputs=lambda t: [30 * np.sin(20 * t), -15])
-    assert got.signal("f2").min() < -9.0  # driven to the lower limit (-10 N), not -15 N
-    assert got.signal("f2").min() > -10.0
-
-
-def test_the_thrust_allocator_compiles_and_equals_numpy(quiet):
-    # the allocation (pseudo-inverse, and the bounded active-set step once a force leaves
-    # its box) into the per-thruster lag, one thruster failed, asymmetric boxes: a wrench
-    # that grows from well inside the box to beyond it, on both engines
-    from rovctl.blocks.loops import assemble_by_name
-    from rovctl.blocks.vehicles import ThrusterAllocation, thrust_allocator, thruster_lag
-
-    failed = [False] * 4 + [True] + [False] * 3
-    alloc = ThrusterAllocation(f_min=-40.2, f_max=[51.5] * 7 + [30.0], failed=failed)
-    blocks = [thrust_allocator(alloc), thruster_lag(0.03, f_min=alloc.f_min, f_max=alloc.f_max)]
-    loop = assemble_by_name(blocks, None, None, blocks, "alloc_loop")
-    amp = [120.0, 90.0, 200.0, 12.0, 10.0, 25.0]
-    inputs = {
-        f"tau_{w}": (lambda t, a=a, i=i: a * (0.1 + 3.0 * t) * np.sin(9.0 * t + i))
-        for i, (w, a) in enumerate(zip("XYZKMN", amp, strict=True))
-    }
-    got, want = _both(
-        loop, 0.5, dt=1e-2, inputs=inputs, x0={"thrusters_f1": [0.0, 3.0]}, progress=False
-    )
-    commands = np.stack([want.signal(f"f{i}_c") for i in range(1, 9)])
-    assert np.all(commands[4] == 0.0) and np.all(got.signal("f5_c") == 0.0)
-    at_limit = np.isclose(commands, 51.5, atol=1e-9) | np.isclose(commands, -40.2, atol=1e-9)
-    at_limit[7] |= np.isclose(commands[7], 30.0, atol=1e-9)
-    share = at_limit.any(axis=0).mean(axis=-1)  # 0.76 of the samples
-    assert not at_limit[:, :, 0].any() and np.all((share > 0.3) & (share < 0.9))  # both cases
-    assert commands[7].max() <= 30.0  # thruster 8's own box
-
-
-def _gpus() -> list:
-    try:
-        return jax.devices("gpu")
-    except RuntimeError:  # JAX's CPU build, or no GPU
-        return []
-
-
-def _ulps(got, want):
-    """|got - want| in units in the last place of ``want`` (0 where both are equal)."""
-    got, want = np.asarray(got), np.asarray(want)
-    same = (got == want) | (np.isnan(got) & np.isnan(want))
-    return np.where(same, 0.0, np.abs(got - want) / np.spacing(np.abs(want)))
-
-
-@pytest.fixture(scope="module")
-def vf():
-    with compiled.x64_scope():
-        yield vector_math.vector_functions(jax.numpy, jax.lax)
-
-
-def test_vector_sin_cos_log_within_one_ulp_of_the_c_library(vf):
-    # NumPy calls the C library (glibc: correctly rounded to within 1 ulp)
-    rng = np.random.default_rng(7)
-    lim = vector_math.REDUCTION_LIMIT
-    x = np.concatenate(
-        [
-            rng.uniform(-10.0, 10.0, 100_000),
-            rng.uniform(-lim, lim, 100_000),
-            np.arange(-3000, 3000) * (np.pi / 2),  # near the zeros: the reduction's test
-            np.arange(-3000, 3000) * (np.pi / 2) + np.pi / 4,  # the kernels' edge
-            10.0 ** rng.uniform(-300.0, 0.0, 20_000),
-        ]
-    )
-    with compiled.x64_scope():
-        for got, want in ((vf.sin, np.sin), (vf.cos, np.cos)):
-            assert _ulps(jax.jit(got)(x), want(x)).max() <= 1.0
-        # normal positive numbers (XLA's CPU code flushes subnormals to zero)
-        y = np.concatenate(
-            [
-                10.0 ** rng.uniform(-307.5, 308.2, 200_000),
-                rng.uniform(0.5, 2.0, 100_000),
-                1.0 + rng.uniform(-1e-7, 1e-7, 10_000),
-                [np.finfo(float).tiny, np.finfo(float).max, 1.0, 2.0, 0.5],
-            ]
-        )
-        assert _ulps(jax.jit(vf.log)(y), np.log(y)).max() <= 1.0
-
-
-def test_vector_functions_special_values_are_the_c_librarys(vf):
-    x = np.array([0.0, -0.0, np.inf, -np.inf, np.nan, -1.0, 1e-300, -1e-300] * 8)
-    assert x.size >= vector_math.MIN_SIZE  # the polynomials, not jax.numpy
-    with compiled.x64_scope(), np.errstate(invalid="ignore", divide="ignore"):
-        for got, want in ((vf.sin, np.sin), (vf.cos, np.cos), (vf.log, np.log)):
-            g, w = np.asarray(jax.jit(got)(x)), want(x)
-            np.testing.assert_array_equal(g, w)
-            np.testing.assert_array_equal(np.signbit(g), np.signbit(w))  # sin(-0) = -0
-
-
-def test_far_arguments_and_small_arrays_go_to_jax_numpy(vf):
-    far = np.linspace(-4.0, 4.0, 64)
-    far[5] = 3.0 * vector_math.REDUCTION_LIMIT  # one far element: the whole array
-    small = np.linspace(-4.0, 4.0, vector_math.MIN_SIZE - 1)
-    with compiled.x64_scope():
-        for x in (far, small):
-            for got, want in ((vf.sin, jax.numpy.sin), (vf.cos, jax.numpy.cos)):
-                np.testing.assert_array_equal(jax.jit(got)(x), jax.jit(want)(x))
-        pos = np.abs(small) + 0.1
-        np.testing.assert_array_equal(jax.jit(vf.log)(pos), jax.jit(jax.numpy.log)(pos))
-
-
-def test_a_large_batch_runs_the_vector_functions_and_equals_numpy(quiet, monkeypatch):
-    traced = []
-    kernel = vector_math._kernel_sin
-    monkeypatch.setattr(vector_math, "_kernel_sin", lambda *a: traced.append(1) or kernel(*a))
-    n = 4 * vector_math.MIN_SIZE  # two chunks of 2 MIN_SIZE on two cores, one on one
-    rng = np.random.default_rng(3)
-    x0 = {"plant_theta": rng.uniform(3.0, 6.0, n), "plant_q": rng.uniform(-3.0, 0.0, n)}
-    loop = cases.design_loop("ntsmc1")  # sin, cos (the disturbance) and powers of errors
-    _both(loop, 0.3, x0=x0, params={"plant.b": rng.uniform(1.8, 2.2, n)}, **KEPT)
-    assert traced  # the polynomials were compiled into the program
-
-
-def _far_angle():
-    """x' = 1, y = sin x + cos x from x0 beyond the three-part reduction's range."""
-    return Block(
-        lambda t, x, u, p, m: [1.0 + 0.0 * x[0]],
-        lambda t, x, u, p, m: [m.sin(x[0]) + m.cos(x[0])],
-        params={},
-        inputs=[],
-        outputs=["y"],
-        states=["x"],
-        name="far",
-    )
-
-
-def test_far_angles_in_a_large_batch_equal_numpy():
-    n = 4 * vector_math.MIN_SIZE
-    x0 = np.linspace(0.0, 2.0, n)
-    x0[-1] = 2.0 * vector_math.REDUCTION_LIMIT
-    kw = dict(x0={"x": x0}, outputs=["y"], errors=("y",), control=None, settling={"y": 0.1})
-    _both(_far_angle(), 0.1, **kw)
-
-
-@pytest.mark.skipif(not _gpus(), reason="needs a GPU and JAX's GPU build (jax[cuda12])")
-def test_a_batch_on_the_gpu_equals_numpy(quiet):
-    # the same program on the GPU: a batch goes one chunk per GPU, equal to NumPy to 1e-9
-    assert compiled._devices(jax)[0].platform == "gpu"
-    loop = rovctl.blocks.thesis_loop("ntsmc1")
-    x0 = {"plant_theta": np.linspace(4.0, 6.0, 32)}
-    got = rovctl.simulate_batch(loop, 1.0, x0=x0, backend="jax", metrics_only=True)
-    want = rovctl.simulate_batch(loop, 1.0, x0=x0, backend="numpy", metrics_only=True)
-    for name in ("IAE_e1", "ISV"):
-        np.testing.assert_allclose(got.metrics[name], want.metrics[name], rtol=1e-9)
