@@ -33,16 +33,27 @@ def pytest_collection_modifyitems(config, items):
         if group in SPLIT_FILES:  # no shared fixtures: each test is a group of its own
             group = item.nodeid
         item.add_marker(pytest.mark.xdist_group(group))
-    # The longest groups start first (xdist hands them out in this order): a long one
-    # started last would leave the other worker idle at the end.
-    items.sort(key=lambda it: 0 if it.nodeid.split("::", 1)[0] in LONG_FIRST else 1)
+    # The longest groups start first, longest first (xdist hands them out in this order):
+    # a long one started last would leave the other worker idle at the end.
+    rank = {f: i for i, f in enumerate(LONG_FIRST)}
+    items.sort(key=lambda it: rank.get(it.nodeid.split("::", 1)[0], len(LONG_FIRST)))
 
 
 SPLIT_FILES = ("tests/test_compiled.py",)
 """Files whose tests share no module fixtures: spread over both workers."""
 
-LONG_FIRST = ("tests/test_compiled.py", "tests/test_cli.py", "tests/test_loops.py")
-"""Files with tests of 20 s and more, scheduled first."""
+LONG_FIRST = (
+    "tests/test_compiled.py",
+    "tests/test_cli.py",
+    "tests/test_loops.py",
+    "tests/test_audit.py",
+    "tests/test_observers.py",
+    "tests/test_fixed_time.py",
+    "tests/test_user_loops.py",
+    "tests/test_errors.py",
+    "tests/test_convergence_noise.py",
+)
+"""Files of 15 s and more (``--durations``, 2026-12-22), scheduled first, longest first."""
 
 
 @pytest.fixture(scope="session")

@@ -59,9 +59,10 @@ def test_an_exception_in_a_user_function_propagates_from_a_batch():
 
 @pytest.mark.parametrize("fused", [True, False])
 def test_real_overflow_is_a_simulation_error_with_its_time(fused, quiet):
-    # b = -2 reverses the actuator: the loop blows up; the error carries the time
+    # b = -2 reverses the actuator: the loop blows up (near t = 3.3 s); the error carries
+    # the time. A coarse step: the point is the error, not the accuracy of the run
     with pytest.raises(rovctl.SimulationError, match=r"t = \d") as info:
-        rovctl.simulate(thesis_loop("ntsmc1"), 5.0, params={"b": -2.0}, fused=fused)
+        rovctl.simulate(thesis_loop("ntsmc1"), 5.0, dt=1e-2, params={"b": -2.0}, fused=fused)
     assert 0.0 < info.value.time < 5.0
 
 
