@@ -19,9 +19,12 @@ float64. (A subnormal argument is scaled by :math:`2^{54}` first; XLA's CPU code
 subnormal numbers to zero, so there ``log`` gives -inf, as ``jax.numpy.log`` does.)
 Special values are those of the C library: ``sin(±0) = ±0``,
 ``sin(±inf) = cos(±inf) = NaN``, ``log(0) = -inf``, ``log(inf) = inf``, ``log(x < 0) =
-NaN``, NaN in, NaN out. Beyond :data:`REDUCTION_LIMIT` the three-part reduction loses
-digits, so an array with an element there is computed by ``jax.numpy`` (the C library)
-instead: the choice is one ``lax.cond`` per call, on the whole array.
+NaN``, NaN in, NaN out. Beyond :data:`REDUCTION_LIMIT` the three-part reduction is no
+longer exact by fdlibm's argument, so an array with an element there is computed by
+``jax.numpy`` (the C library) instead: the choice is one ``lax.cond`` per call, on the whole
+array. (XLA fuses ``x - n * PIO2_1`` into one multiply-add, which keeps the reduction
+exact much further: measured on this project's machine, within 1e-16 of NumPy's sine up
+to 1e12 rad, 3e-11 at 1e16, and wrong from about 1e17. The fall-back does not rely on it.)
 
 Only arrays of at least :data:`MIN_SIZE` elements go this way. A number (``t`` of a
 function of time alone, a parameter) keeps ``jax.numpy``'s function, which XLA computes
@@ -59,8 +62,8 @@ _C = (
     2.08757232129817482790e-09,
     -1.13596475577881948265e-11,
 )
-# e_rem_pio2.c: pi/2 = PIO2_1 + PIO2_2 + PIO2_3 + PIO2_3T, the first three of 33 bits (so
-# n * PIO2_i is exact for |n| < 2^20); PIO2_iT = pi/2 - (PIO2_1 + ... + PIO2_i)
+# e_rem_pio2.c: pi/2 = PIO2_1 + PIO2_2 + PIO2_3 + PIO2_3T, the first three of at most 33
+# bits (31, 32, 28: n * PIO2_i is exact for |n| < 2^20); PIO2_iT = pi/2 - (PIO2_1 + ... + PIO2_i)
 _PIO2 = (
     (1.57079632673412561417e00, 6.07710050650619224932e-11),
     (6.07710050630396597660e-11, 2.02226624879595063154e-21),

@@ -5,6 +5,9 @@ import numpy as np
 import rovctl
 
 RTOL = 1e-9
+"""Largest relative difference of the two engines' numbers."""
+KEPT = dict(outputs=["theta", "q", "u"], settling={"e1": 0.5, "s": 0.05})
+"""The outputs and settling bands the checks of the thesis's loops keep."""
 
 
 def assert_same(got, want):

@@ -13,7 +13,7 @@ import control as ct
 import jax
 import numpy as np
 import pytest
-from _engines import RTOL, assert_same, both_engines  # tests/isolated/, this file's folder
+from _engines import KEPT, RTOL, assert_same, both_engines  # tests/isolated/, this file's folder
 from _user_systems import pendulum_loop  # tests/ is on sys.path (see test_compiled.py)
 
 import rovctl
@@ -34,7 +34,6 @@ def _mismatch(n=3):
 
 # one loop object per design: its compiled program is built once for this file
 LOOPS = {d: cases.design_loop(d) for d in DESIGN_NAMES}
-KEPT = dict(outputs=["theta", "q", "u"], settling={"e1": 0.5, "s": 0.05})
 
 
 @pytest.mark.parametrize("design", DESIGN_NAMES)

@@ -9,14 +9,12 @@ engine; the same program on a GPU where there is one.
 import jax
 import numpy as np
 import pytest
-from _engines import assert_same, both_engines  # tests/isolated/, this file's folder
+from _engines import KEPT, assert_same, both_engines  # tests/isolated/, this file's folder
 
 import rovctl
 from rovctl.blocks import Block, cases
 from rovctl.core import vector_math
 from rovctl.engine import compiled
-
-KEPT = dict(outputs=["theta", "q", "u"], settling={"e1": 0.5, "s": 0.05})
 
 
 def test_vehicle_loop_compiles_and_equals_numpy():
@@ -100,8 +98,7 @@ def _ulps(got, want):
 
 @pytest.fixture(scope="module")
 def vf():
-    with compiled.x64_scope():
-        yield vector_math.vector_functions(jax.numpy, jax.lax)
+    return vector_math.vector_functions(jax.numpy, jax.lax)  # each call runs in x64_scope
 
 
 def test_vector_sin_cos_log_within_one_ulp_of_the_c_library(vf):
@@ -182,7 +179,10 @@ def _far_angle():
 def test_far_angles_in_a_large_batch_equal_numpy():
     n = 4 * vector_math.MIN_SIZE
     x0 = np.linspace(0.0, 2.0, n)
-    x0[-1] = 2.0 * vector_math.REDUCTION_LIMIT
+    # where the polynomials' reduction is wrong: from about 1e17 rad, even with the fused
+    # multiply-adds XLA emits (they keep it exact far past REDUCTION_LIMIT); without the
+    # fall-back to jax.numpy this run's y is off by up to 0.09
+    x0[-1] = 1e17
     kw = dict(x0={"x": x0}, outputs=["y"], errors=("y",), control=None, settling={"y": 0.1})
     both_engines(_far_angle(), 0.1, **kw)
 
