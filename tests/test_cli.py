@@ -163,22 +163,32 @@ def test_param_takes_a_fraction(capsys):
 
 
 def test_a_call_of_main_leaves_the_environment_alone(capsys, monkeypatch):
-    # the compile cache is the rovctl process's own: main(argv) from a user's program (or
-    # this test process) must not set JAX's cache variables for everything run after it
+    # the compile cache is the rovctl process's own (rovctl.cli.run, the console script):
+    # main(argv) from a user's program (or this test process) must not set JAX's cache
+    # variables for everything run after it; run() sets them
     import os
 
+    import rovctl.cli as cli
     from rovctl.core.backend import compile_cache_environment
 
     # as before JAX is imported (the command below imports nothing of it, so no second
-    # copy of JAX is made while it is out of sys.modules)
+    # copy of JAX is made while it is out of sys.modules), and as if JAX were installed
     monkeypatch.delitem(sys.modules, "jax", raising=False)
-    for key in ("JAX_COMPILATION_CACHE_DIR", "ROVCTL_COMPILE_CACHE"):
+    monkeypatch.setattr(cli, "jax_available", lambda: True)
+    keys = set(compile_cache_environment({"XDG_CACHE_HOME": "/x"}))  # what it would set
+    assert keys
+    for key in keys | {"ROVCTL_COMPILE_CACHE"}:
         monkeypatch.delenv(key, raising=False)
     # the unpinned default, as a user has it (the suite pins 'numpy', conftest.py)
     monkeypatch.setenv(rovctl.config.BACKEND_ENV, "auto")
     monkeypatch.setitem(rovctl.config.defaults, "backend", "auto")
-    keys = set(compile_cache_environment({"XDG_CACHE_HOME": "/x"}))  # what it would set
-    assert keys
     assert main(["designs"]) == 0  # its default backend is 'auto'
     assert "jax" not in sys.modules
     assert not keys & set(os.environ)
+    # the console script's entry sets them (monkeypatch restores the environment)
+    monkeypatch.setattr(sys, "argv", ["rovctl", "designs"])
+    with pytest.raises(SystemExit) as done:
+        cli.run()
+    assert done.value.code == 0
+    assert keys <= set(os.environ)
+    assert "jax" not in sys.modules

@@ -529,16 +529,17 @@ def _add_backend(sub, commands: Sequence[str]) -> None:
         )
 
 
-def _compile_cache(args) -> None:
-    """Give a compiled run JAX's persistent compilation cache (before JAX is imported).
+def run() -> None:
+    """Run the ``rovctl`` command in a process of its own, then exit with its code.
 
-    Only for the ``rovctl`` process itself (:func:`main` without `argv`): it sets
-    environment variables, which a program calling :func:`main` keeps as it had them.
+    The console script (and ``python -m rovctl.cli``): the one caller whose environment is
+    rovctl's own, so it keeps the compiled programs in JAX's persistent cache
+    (:func:`rovctl.core.backend.compile_cache_environment`) before anything imports JAX.
+    :func:`main`, which a user's program may call, leaves the environment as it is.
     """
-    backend = resolve_backend(getattr(args, "backend", None))
-    if "jax" in sys.modules or backend == "numpy" or not jax_available():
-        return
-    os.environ.update(compile_cache_environment(os.environ))
+    if "jax" not in sys.modules and jax_available():
+        os.environ.update(compile_cache_environment(os.environ))
+    sys.exit(main())
 
 
 def _check_backend(args) -> None:
@@ -588,10 +589,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     Parameters
     ----------
     argv : sequence of str, optional
-        Arguments without the program name; default ``sys.argv[1:]``, the command
-        itself, which alone keeps its compiled programs in JAX's persistent cache
-        (:func:`rovctl.core.backend.compile_cache_environment`; with `argv` given the
-        process environment is left as it is).
+        Arguments without the program name; default ``sys.argv[1:]``. The process
+        environment is left as it is (the ``rovctl`` command itself, :func:`run`, sets
+        JAX's persistent compilation cache).
 
     Returns
     -------
@@ -604,13 +604,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         ``ROVCTL_DEBUG=1``); 130 when interrupted.
     """
     parser = build_parser()
-    own_process = argv is None  # the command itself, not a call from a user's program
     argv = sys.argv[1:] if argv is None else argv
     try:
         args = parser.parse_args(join_negative_values(argv))
         _check_backend(args)
-        if own_process:  # the environment is the process's: a caller's stays untouched
-            _compile_cache(args)
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always")
             code = args.func(args)

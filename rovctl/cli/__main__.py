@@ -1,8 +1,6 @@
-"""``python -m rovctl.cli``: the command line, :func:`rovctl.cli.main`."""
+"""``python -m rovctl.cli``: the command line, :func:`rovctl.cli.run`."""
 
-import sys
-
-from . import main
+from . import run
 
 if __name__ == "__main__":  # run by ``python -m rovctl.cli``, not on import
-    sys.exit(main())
+    run()
