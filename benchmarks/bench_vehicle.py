@@ -18,6 +18,7 @@ import sys
 import time
 
 import numpy as np
+from _timing import timed  # benchmarks/, the script's own folder
 
 import rovctl
 from rovctl.blocks.vehicles import vehicle_controller, vehicle_loop
@@ -70,9 +71,9 @@ def main(argv):
         print(line, flush=True)
     print(f"\nvehicle_audit(design, {N}, {SEED}) over {T_AUDIT:g} s (target {TARGET_S:g} s each)")
     for d in designs:
-        t0, c0 = time.perf_counter(), time.process_time()
-        res = rovctl.vehicle_audit(d, N, SEED, t_final=T_AUDIT, dt=DT)
-        wall, cpu = time.perf_counter() - t0, time.process_time() - c0
+        wall, cpu, res = timed(
+            lambda d=d: rovctl.vehicle_audit(d, N, SEED, t_final=T_AUDIT, dt=DT)
+        )
         ok = "ok" if wall <= TARGET_S else "OVER TARGET"
         print(
             f"\n{d}: wall {wall:.1f} s ({ok}), CPU {cpu:.1f} s (the machine is shared: "

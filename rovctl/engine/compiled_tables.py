@@ -141,7 +141,7 @@ def traceable(jax, block, params: dict) -> bool:
     # the answer may depend on the other values (a function of t given as a parameter):
     # remembered per block and those values (held, so their ids stay theirs), and the
     # traced arrays' shapes (not their ids: a sweep's fresh arrays would each add one)
-    traced = {k: _traced(v) for k, v in params.items() if _traced(v) is not None}
+    traced = {k: tv for k, v in params.items() if (tv := _traced(v)) is not None}
     others = tuple(sorted((k, v) for k, v in params.items() if k not in traced))
     sig = tuple((k, id(v)) for k, v in others) + tuple(
         (k, np.shape(v)) for k, v in sorted(traced.items())

@@ -310,13 +310,13 @@ def reproduce_output_feedback(
     for design in designs:
         if str(design).lower() not in CONTROLLERS:
             raise ValueError(f"design must be one of {sorted(CONTROLLERS)}, got {design!r}")
-    bar = progress_bar(progress, len(designs) * (1 + len(observers)), "output feedback", "run")
     jobs = []  # (design, None: state feedback | observer kind)
     for design in designs:
         reuse = state_feedback.get(design.upper()) if state_feedback else None
         if reuse is None or tf != THESIS_T_FINAL or step != THESIS_DT:
             jobs.append((design, None))
         jobs += [(design, kind) for kind in observers]
+    bar = progress_bar(progress, len(jobs), "output feedback", "run")  # Table 5.1's reused
 
     # the loops built in this thread (building a block sets the warnings filters for a
     # moment, process-wide); the threads only simulate
@@ -342,7 +342,7 @@ def reproduce_output_feedback(
     done = {}
     for job, resp in zip(jobs, in_order(run, loops, workers_for(backend)), strict=True):
         done[job] = resp
-        if bar is not None:  # as each run finishes
+        if bar is not None:  # as each result arrives, in order
             bar.update()
     for design in designs:
         key = design.upper()
@@ -351,8 +351,6 @@ def reproduce_output_feedback(
             row["state_feedback"] = _criteria(done[(design, None)])
         else:  # Table 5.1's run, reused
             row["state_feedback"] = _criteria(state_feedback[key]["response"])
-            if bar is not None:
-                bar.update()
         for kind in observers:
             resp = done[(design, kind)]
             if isinstance(resp, SimulationError):

@@ -405,8 +405,8 @@ class ThrusterAllocation:
         """
         if not self._healthy.size:
             return None
-        lo, hi = self._box
-        return BoxLeastSquares(self._bh, ALLOCATION_REGULARISATION, lo[:, 0], hi[:, 0])
+        h = self._healthy
+        return BoxLeastSquares(self._bh, ALLOCATION_REGULARISATION, self.f_min[h], self.f_max[h])
 
     def __call__(self, tau: Sequence[float] | np.ndarray) -> np.ndarray:
         r"""Return the thruster forces for a wrench (or for each column of several).
